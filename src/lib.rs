@@ -1,0 +1,2 @@
+//! pile: interactive singulation of objects from a pile.
+#![forbid(unsafe_code)]
