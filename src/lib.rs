@@ -1,2 +1,4 @@
 //! pile: interactive singulation of objects from a pile.
 #![forbid(unsafe_code)]
+
+pub mod observation;
