@@ -1,2 +1,236 @@
+//! The `pile` command line.
 #![forbid(unsafe_code)]
-fn main() {}
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use miette::{GraphicalReportHandler, GraphicalTheme};
+
+use pile::check::{self, Program};
+use pile::diagnostic::Diagnostics;
+use pile::eval::{ContextSnapshot, Interpreter, Limits};
+
+/// Interactive singulation of objects from a pile: strategies, checks and runs.
+#[derive(Parser)]
+#[command(name = "pile", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check strategy files: one "ok" line per strategy, or every diagnostic.
+    Check {
+        /// Strategy files (`.pile`).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// List every query, function, action, symbol and perception module.
+    Builtins {
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate one decision of a strategy on a context snapshot (JSON).
+    Decide {
+        /// The strategy file.
+        file: PathBuf,
+        /// The strategy's name (default: the file's only strategy).
+        #[arg(long)]
+        strategy: Option<String>,
+        /// The context: units, last target, last result, history (JSON).
+        #[arg(long)]
+        context: PathBuf,
+        /// Override a param: `--set ratio=4.0`.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Most expression steps per clause.
+        #[arg(long, default_value_t = Limits::default().steps)]
+        max_steps: u64,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { files, format } => check_files(&files, format),
+        Command::Builtins { json } => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&pile::builtins::listing_json()).expect("json")
+                );
+            } else {
+                print!("{}", pile::builtins::listing_text());
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Decide {
+            file,
+            strategy,
+            context,
+            set,
+            max_steps,
+        } => match decide(&file, strategy.as_deref(), &context, &set, max_steps) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(code) => code,
+        },
+    }
+}
+
+fn render(diagnostics: &Diagnostics) -> String {
+    let handler = GraphicalReportHandler::new_themed(if supports_color() {
+        GraphicalTheme::unicode()
+    } else {
+        GraphicalTheme::unicode_nocolor()
+    });
+    let mut out = String::new();
+    for d in &diagnostics.items {
+        let _ = handler.render_report(&mut out, d);
+    }
+    out
+}
+
+fn supports_color() -> bool {
+    use std::io::IsTerminal;
+    std::env::var_os("NO_COLOR").is_none() && std::io::stderr().is_terminal()
+}
+
+fn read(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("error: cannot read {}: {e}", path.display()))
+}
+
+fn load(path: &Path) -> Result<Program, ExitCode> {
+    let text = read(path).map_err(|e| {
+        eprintln!("{e}");
+        ExitCode::from(2)
+    })?;
+    check::check_source(&path.display().to_string(), &text).map_err(|d| {
+        eprint!("{}", render(&d));
+        ExitCode::FAILURE
+    })
+}
+
+fn check_files(files: &[PathBuf], format: Format) -> ExitCode {
+    let mut failed = false;
+    let mut json = Vec::new();
+    for path in files {
+        let name = path.display().to_string();
+        let text = match read(path) {
+            Ok(text) => text,
+            Err(e) => {
+                failed = true;
+                match format {
+                    Format::Text => eprintln!("{e}"),
+                    Format::Json => {
+                        json.push(serde_json::json!({"file": name, "ok": false, "error": e}))
+                    }
+                }
+                continue;
+            }
+        };
+        match (check::check_source(&name, &text), format) {
+            (Ok(program), Format::Text) => {
+                for s in &program.strategies {
+                    println!("ok: {} ({})", s.name, program.sources.location(s.span));
+                }
+                if program.strategies.is_empty() {
+                    println!("ok: {name} (no strategies)");
+                }
+            }
+            (Ok(program), Format::Json) => {
+                let names: Vec<&str> = program.strategies.iter().map(|s| s.name.as_str()).collect();
+                json.push(serde_json::json!({"file": name, "ok": true, "strategies": names, "diagnostics": []}));
+            }
+            (Err(d), Format::Text) => {
+                failed = true;
+                eprint!("{}", render(&d));
+                eprintln!(
+                    "{name}: {} error{}",
+                    d.items.len(),
+                    if d.items.len() == 1 { "" } else { "s" }
+                );
+            }
+            (Err(d), Format::Json) => {
+                failed = true;
+                json.push(serde_json::json!({"file": name, "ok": false, "strategies": [], "diagnostics": d.to_json()}));
+            }
+        }
+    }
+    if format == Format::Json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("json"));
+    }
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn decide(
+    file: &Path,
+    strategy: Option<&str>,
+    context: &Path,
+    set: &[String],
+    max_steps: u64,
+) -> Result<(), ExitCode> {
+    let program = load(file)?;
+    let name = match (strategy, program.strategies.as_slice()) {
+        (Some(name), _) => name.to_string(),
+        (None, [only]) => only.name.clone(),
+        (None, all) => {
+            let names: Vec<&str> = all.iter().map(|s| s.name.as_str()).collect();
+            eprintln!(
+                "error: {} has {} strategies ({}); choose one with --strategy",
+                file.display(),
+                all.len(),
+                names.join(", ")
+            );
+            return Err(ExitCode::from(2));
+        }
+    };
+    let Some(interp) = Interpreter::new(&program, &name) else {
+        let names = program.strategies.iter().map(|s| s.name.as_str());
+        let help = check::did_you_mean(&name, names)
+            .map(|h| format!(" ({h})"))
+            .unwrap_or_default();
+        eprintln!("error: {} has no strategy `{name}`{help}", file.display());
+        return Err(ExitCode::from(2));
+    };
+    let params = pile::eval::parse_overrides(interp.strategy(), set).map_err(|d| {
+        eprint!("{}", render(&d));
+        ExitCode::from(2)
+    })?;
+    let interp = interp
+        .with_params(params)
+        .with_limits(Limits { steps: max_steps });
+    let text = read(context).map_err(|e| {
+        eprintln!("{e}");
+        ExitCode::from(2)
+    })?;
+    let ctx: ContextSnapshot = serde_json::from_str(&text).map_err(|e| {
+        eprintln!("error: {}: {e}", context.display());
+        ExitCode::from(2)
+    })?;
+    match interp.decide(&ctx) {
+        Ok(decision) => {
+            println!("{}", serde_json::to_string(&decision).expect("json"));
+            Ok(())
+        }
+        Err(e) => {
+            eprint!("{}", render(&e.located(&program.sources).into()));
+            Err(ExitCode::FAILURE)
+        }
+    }
+}

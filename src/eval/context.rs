@@ -1,0 +1,188 @@
+//! What a strategy can ask about the world: the [`DecisionContext`] trait, and
+//! [`ContextSnapshot`], a plain-data implementation for tests, tools and teaching.
+
+use serde::{Deserialize, Serialize};
+
+use super::value::{UnitId, Value};
+use crate::builtins::{self, HistoryAttr, LastAttr, UnitAttr};
+use crate::check::types::Family;
+
+/// The scene state, the target's history and the last action's result, as the interpreter
+/// sees them. The interaction loop implements it over perception's scene state; tests
+/// implement it with [`ContextSnapshot`].
+///
+/// `None` from a query means the attribute is missing; the interpreter reports it as a
+/// run-time error at the expression that asked.
+pub trait DecisionContext {
+    /// The spatial units of the current observation, in a stable order.
+    fn units(&self) -> Vec<UnitId>;
+    /// A numeric field of a unit, in SI units (counts as whole numbers).
+    fn unit_field(&self, unit: UnitId, attr: UnitAttr) -> Option<f64>;
+    /// The target of the previous cycle, if it is still tracked.
+    fn last_target(&self) -> Option<UnitId>;
+    /// A field of the last action's result: a number, a bool or a symbol.
+    fn last(&self, attr: LastAttr) -> Option<Value>;
+    /// A count over the episode.
+    fn history(&self, attr: HistoryAttr) -> Option<f64>;
+}
+
+/// A spatial unit as plain data. Fields left out are missing attributes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct UnitSnapshot {
+    pub id: u32,
+    pub area: Option<f64>,
+    pub height: Option<f64>,
+    pub width: Option<f64>,
+    pub length: Option<f64>,
+    pub x: Option<f64>,
+    pub y: Option<f64>,
+    pub points: Option<u32>,
+    pub clearance: Option<f64>,
+    #[serde(default)]
+    pub pushes: u32,
+    #[serde(default)]
+    pub grasps: u32,
+    pub pushes_since_grasp: Option<u32>,
+    pub ratio: Option<f64>,
+}
+
+/// The last action's result as plain data (defaults: the first cycle, nothing happened).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)]
+pub struct LastSnapshot {
+    /// `none`, `push` or `grasp`.
+    pub action: String,
+    /// `matched`, `vanished`, `split`, `merged` or `reset`.
+    pub topology: String,
+    pub matched: bool,
+    pub removed: bool,
+    pub counted: bool,
+    pub ratio: f64,
+    pub match_fraction: f64,
+    pub translation: f64,
+    pub rotation: f64,
+    /// `still`, `small` or `large`.
+    pub motion: String,
+}
+
+impl Default for LastSnapshot {
+    fn default() -> LastSnapshot {
+        LastSnapshot {
+            action: "none".into(),
+            topology: "reset".into(),
+            matched: false,
+            removed: false,
+            counted: false,
+            ratio: 1.0,
+            match_fraction: 0.0,
+            translation: 0.0,
+            rotation: 0.0,
+            motion: "still".into(),
+        }
+    }
+}
+
+/// Episode counts as plain data.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)]
+pub struct HistorySnapshot {
+    pub pushes: u32,
+    pub grasps: u32,
+    pub counted: u32,
+    pub cycles: u32,
+    pub resets: u32,
+}
+
+/// A whole decision context as plain data (JSON or TOML).
+///
+/// ```
+/// use pile::eval::{ContextSnapshot, DecisionContext, UnitId};
+/// let ctx: ContextSnapshot = serde_json::from_str(
+///     r#"{"units": [{"id": 1, "area": 0.002}], "last_target": 1}"#,
+/// ).unwrap();
+/// assert_eq!(ctx.last_target(), Some(UnitId(1)));
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContextSnapshot {
+    /// The units of the scene.
+    pub units: Vec<UnitSnapshot>,
+    /// The previous cycle's target, by id.
+    pub last_target: Option<u32>,
+    /// The last action's result.
+    pub last: LastSnapshot,
+    /// Episode counts.
+    pub history: HistorySnapshot,
+}
+
+impl ContextSnapshot {
+    fn unit(&self, id: UnitId) -> Option<&UnitSnapshot> {
+        self.units.iter().find(|u| u.id == id.0)
+    }
+}
+
+fn symbol(family: Family, name: &str) -> Option<Value> {
+    builtins::symbol(name)
+        .filter(|s| s.family == family)
+        .map(Value::Symbol)
+}
+
+impl DecisionContext for ContextSnapshot {
+    fn units(&self) -> Vec<UnitId> {
+        self.units.iter().map(|u| UnitId(u.id)).collect()
+    }
+
+    fn unit_field(&self, unit: UnitId, attr: UnitAttr) -> Option<f64> {
+        let u = self.unit(unit)?;
+        match attr {
+            UnitAttr::Id => Some(f64::from(u.id)),
+            UnitAttr::Area => u.area,
+            UnitAttr::Height => u.height,
+            UnitAttr::Width => u.width,
+            UnitAttr::Length => u.length,
+            UnitAttr::X => u.x,
+            UnitAttr::Y => u.y,
+            UnitAttr::Points => u.points.map(f64::from),
+            UnitAttr::Clearance => u.clearance,
+            UnitAttr::Pushes => Some(f64::from(u.pushes)),
+            UnitAttr::Grasps => Some(f64::from(u.grasps)),
+            UnitAttr::PushesSinceGrasp => Some(f64::from(u.pushes_since_grasp.unwrap_or(u.pushes))),
+            UnitAttr::Ratio => Some(u.ratio.unwrap_or(1.0)),
+        }
+    }
+
+    fn last_target(&self) -> Option<UnitId> {
+        self.last_target.map(UnitId)
+    }
+
+    fn last(&self, attr: LastAttr) -> Option<Value> {
+        let l = &self.last;
+        match attr {
+            LastAttr::Action => symbol(Family::ActionKind, &l.action),
+            LastAttr::Topology => symbol(Family::Topology, &l.topology),
+            LastAttr::Motion => symbol(Family::Motion, &l.motion),
+            LastAttr::Matched => Some(Value::Bool(l.matched)),
+            LastAttr::Removed => Some(Value::Bool(l.removed)),
+            LastAttr::Counted => Some(Value::Bool(l.counted)),
+            LastAttr::Ratio => Some(Value::Number(l.ratio)),
+            LastAttr::MatchFraction => Some(Value::Number(l.match_fraction)),
+            LastAttr::Translation => Some(Value::Number(l.translation)),
+            LastAttr::Rotation => Some(Value::Number(l.rotation)),
+        }
+    }
+
+    fn history(&self, attr: HistoryAttr) -> Option<f64> {
+        let h = &self.history;
+        Some(f64::from(match attr {
+            HistoryAttr::Pushes => h.pushes,
+            HistoryAttr::Grasps => h.grasps,
+            HistoryAttr::Counted => h.counted,
+            HistoryAttr::Cycles => h.cycles,
+            HistoryAttr::Resets => h.resets,
+        }))
+    }
+}

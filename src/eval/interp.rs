@@ -1,0 +1,520 @@
+//! The interpreter: evaluates a checked strategy's clauses against a [`DecisionContext`].
+//!
+//! Pure and bounded: it reads the context, never changes anything, and counts every step
+//! against a limit. Names were resolved by the checker; here there are only ids and slots.
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use super::context::DecisionContext;
+use super::error::{RuntimeError, RuntimeErrorKind};
+use super::value::{Action, Decision, Direction, GraspAction, PushAction, UnitId, Value};
+use crate::builtins::{ActionKind, Attr, FunctionKind, LastAttr, Symbol};
+use crate::check::Program;
+use crate::check::program::{
+    Arith, Body, Clause, Compare, Expr, ExprKind, Literal, OptionValue, Strategy,
+};
+use crate::check::types::Type;
+
+/// Bounds on one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Expression steps per clause evaluation.
+    pub steps: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { steps: 1_000_000 }
+    }
+}
+
+type Result<T> = std::result::Result<T, RuntimeError>;
+
+/// Evaluates one strategy of a program.
+///
+/// ```
+/// use pile::eval::{ContextSnapshot, Decision, Interpreter};
+/// let program = pile::check::check_source("s.pile", "
+///     strategy grab {
+///         incomplete when scene.units.count > 0
+///         select min_by(scene.units, u -> u.area)
+///         confident when true
+///         complete grasp(target)
+///     }").unwrap();
+/// let interp = Interpreter::new(&program, "grab").unwrap();
+/// let ctx: ContextSnapshot = serde_json::from_str(
+///     r#"{"units": [{"id": 1, "area": 0.004}, {"id": 2, "area": 0.001}]}"#).unwrap();
+/// let Decision::Act { target, .. } = interp.decide(&ctx).unwrap() else { panic!() };
+/// assert_eq!(target.0, 2);
+/// ```
+pub struct Interpreter<'p> {
+    program: &'p Program,
+    strategy: &'p Strategy,
+    params: Vec<Literal>,
+    limits: Limits,
+}
+
+impl<'p> Interpreter<'p> {
+    /// An interpreter for the strategy called `name`, with its params at their defaults.
+    pub fn new(program: &'p Program, name: &str) -> Option<Interpreter<'p>> {
+        let strategy = program.strategy(name)?;
+        Some(Interpreter {
+            program,
+            strategy,
+            params: strategy.params.iter().map(|p| p.default).collect(),
+            limits: Limits::default(),
+        })
+    }
+
+    /// The same interpreter with other param values (see [`super::parse_overrides`]).
+    pub fn with_params(mut self, params: Vec<Literal>) -> Self {
+        assert_eq!(
+            params.len(),
+            self.strategy.params.len(),
+            "one value per param"
+        );
+        self.params = params;
+        self
+    }
+
+    /// The same interpreter with other limits.
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// The strategy being run.
+    pub fn strategy(&self) -> &'p Strategy {
+        self.strategy
+    }
+
+    /// The current value of every param, by name.
+    pub fn params(&self) -> impl Iterator<Item = (&str, Literal)> {
+        self.strategy
+            .params
+            .iter()
+            .map(|p| p.name.as_str())
+            .zip(self.params.iter().copied())
+    }
+
+    /// The value of a perception option, with params resolved.
+    pub fn perception_option(&self, name: &str) -> Option<f64> {
+        let (_, value) = self
+            .strategy
+            .perception
+            .options
+            .iter()
+            .find(|(n, _)| *n == name)?;
+        let literal = match value {
+            OptionValue::Literal(l) => *l,
+            OptionValue::Param(i) => self.params[*i],
+        };
+        match literal {
+            Literal::Number(v) => Some(v),
+            Literal::Bool(_) => None,
+        }
+    }
+
+    /// One whole decision of the framework (Fig. 3): TaskIncomplete, SelectTarget
+    /// (ContinueTestingLastTarget or HighestUtilityTarget), then SelectAction
+    /// (ConfidentOfSingulation: CompleteAction or TestAction).
+    pub fn decide(&self, ctx: &dyn DecisionContext) -> Result<Decision> {
+        if !self.incomplete(ctx)? {
+            return Ok(Decision::Done);
+        }
+        let units = ctx.units();
+        let last = ctx.last_target().filter(|t| units.contains(t));
+        let (target, kept) = match last {
+            Some(t) if self.keep_target(ctx, t)? => (t, true),
+            _ => (self.select(ctx)?, false),
+        };
+        let confident = self.confident(ctx, target)?;
+        let action = self.action(ctx, target, confident)?;
+        Ok(Decision::Act {
+            target,
+            kept,
+            confident,
+            action,
+        })
+    }
+
+    /// TaskIncomplete.
+    pub fn incomplete(&self, ctx: &dyn DecisionContext) -> Result<bool> {
+        let clause = &self.strategy.incomplete;
+        let value = self.clause(ctx, None, clause)?.bool();
+        Ok(value != clause.negate)
+    }
+
+    /// ContinueTestingLastTarget, with `target` = the last target. `false` without a clause.
+    pub fn keep_target(&self, ctx: &dyn DecisionContext, last_target: UnitId) -> Result<bool> {
+        match &self.strategy.keep {
+            Some(clause) => Ok(self.clause(ctx, Some(last_target), clause)?.bool()),
+            None => Ok(false),
+        }
+    }
+
+    /// HighestUtilityTarget.
+    pub fn select(&self, ctx: &dyn DecisionContext) -> Result<UnitId> {
+        let clause = &self.strategy.select;
+        let unit = self.clause(ctx, None, clause)?.unit();
+        if !ctx.units().contains(&unit) {
+            return Err(RuntimeError::at(clause.body.expr.span, |span| {
+                RuntimeErrorKind::UnknownUnit { unit: unit.0, span }
+            }));
+        }
+        Ok(unit)
+    }
+
+    /// ConfidentOfSingulation for `target`.
+    pub fn confident(&self, ctx: &dyn DecisionContext, target: UnitId) -> Result<bool> {
+        Ok(self
+            .clause(ctx, Some(target), &self.strategy.confident)?
+            .bool())
+    }
+
+    /// CompleteAction when `confident`, else TestAction, for `target`.
+    pub fn action(
+        &self,
+        ctx: &dyn DecisionContext,
+        target: UnitId,
+        confident: bool,
+    ) -> Result<Action> {
+        let clause = match (&self.strategy.test, confident) {
+            (_, true) | (None, false) => &self.strategy.complete,
+            (Some(test), false) => test,
+        };
+        match self.clause(ctx, Some(target), clause)? {
+            Value::Action(action) => Ok(action),
+            other => unreachable!("checked program: action clause gave {other:?}"),
+        }
+    }
+
+    fn clause(
+        &self,
+        ctx: &dyn DecisionContext,
+        target: Option<UnitId>,
+        clause: &Clause,
+    ) -> Result<Value> {
+        let eval = Eval {
+            interp: self,
+            ctx,
+            target,
+            steps: Cell::new(0),
+        };
+        eval.body(&clause.body, Vec::new())
+    }
+}
+
+struct Eval<'a, 'p> {
+    interp: &'a Interpreter<'p>,
+    ctx: &'a dyn DecisionContext,
+    target: Option<UnitId>,
+    steps: Cell<u64>,
+}
+
+impl Eval<'_, '_> {
+    fn body(&self, body: &Body, mut args: Vec<Value>) -> Result<Value> {
+        args.resize(body.slots.max(args.len()), Value::Bool(false));
+        let mut frame = args;
+        self.expr(&body.expr, &mut frame)
+    }
+
+    fn expr(&self, e: &Expr, frame: &mut Vec<Value>) -> Result<Value> {
+        let steps = self.steps.get() + 1;
+        self.steps.set(steps);
+        let limit = self.interp.limits.steps;
+        if steps > limit {
+            return Err(RuntimeError::at(e.span, |span| {
+                RuntimeErrorKind::StepLimit { limit, span }
+            }));
+        }
+        let ctx = self.ctx;
+        Ok(match &e.kind {
+            ExprKind::Number(v) => Value::Number(*v),
+            ExprKind::Bool(b) => Value::Bool(*b),
+            ExprKind::Symbol(s) => Value::Symbol(*s),
+            ExprKind::Param(i) => match self.interp.params[*i] {
+                Literal::Number(v) => Value::Number(v),
+                Literal::Bool(b) => Value::Bool(b),
+            },
+            ExprKind::Let(i) => self.body(&self.interp.strategy.lets[*i], Vec::new())?,
+            ExprKind::Local(slot) => frame[*slot].clone(),
+            ExprKind::Target => match self.target {
+                Some(t) => Value::Unit(t),
+                None => {
+                    return Err(RuntimeError::at(e.span, |span| {
+                        RuntimeErrorKind::NoTarget {
+                            clause: "this clause".into(),
+                            span,
+                        }
+                    }));
+                }
+            },
+            ExprKind::RootField(attr) => self.root_field(*attr, e)?,
+            ExprKind::Field(base, attr) => {
+                let base = self.expr(base, frame)?;
+                self.field(&base, *attr, e)?
+            }
+            ExprKind::Call(id, args) => {
+                let values = args
+                    .iter()
+                    .map(|a| self.expr(a, frame))
+                    .collect::<Result<Vec<_>>>()?;
+                self.body(&self.interp.program.functions[id.0].body, values)?
+            }
+            ExprKind::Builtin(kind, args) => self.builtin(*kind, args, e, frame)?,
+            ExprKind::Lambda(..) => unreachable!("lambdas are evaluated by their builtin"),
+            ExprKind::Action(kind, unit, options) => {
+                let unit = self.expr(unit, frame)?.unit();
+                if !ctx.units().contains(&unit) {
+                    return Err(RuntimeError::at(e.span, |span| {
+                        RuntimeErrorKind::UnknownUnit { unit: unit.0, span }
+                    }));
+                }
+                let opts = options
+                    .iter()
+                    .map(|o| self.expr(o, frame))
+                    .collect::<Result<Vec<_>>>()?;
+                Value::Action(match kind {
+                    ActionKind::Push => Action::Push(PushAction {
+                        unit,
+                        max_length: opts[0].number(),
+                        direction: direction(&opts[1]),
+                        height: opts[2].number(),
+                    }),
+                    ActionKind::Grasp => Action::Grasp(GraspAction {
+                        unit,
+                        opening: opts[0].number(),
+                    }),
+                })
+            }
+            ExprKind::Neg(inner) => Value::Number(-self.expr(inner, frame)?.number()),
+            ExprKind::Not(inner) => Value::Bool(!self.expr(inner, frame)?.bool()),
+            ExprKind::Arith(op, l, r) => {
+                let (a, b) = (self.expr(l, frame)?.number(), self.expr(r, frame)?.number());
+                let v = match op {
+                    Arith::Add => a + b,
+                    Arith::Sub => a - b,
+                    Arith::Mul => a * b,
+                    Arith::Div if b == 0.0 => {
+                        return Err(RuntimeError::at(r.span, |span| {
+                            RuntimeErrorKind::DivisionByZero { span }
+                        }));
+                    }
+                    Arith::Div => a / b,
+                };
+                finite(v, e)?
+            }
+            ExprKind::Compare(op, l, r) => {
+                let (a, b) = (self.expr(l, frame)?, self.expr(r, frame)?);
+                Value::Bool(compare(*op, &a, &b))
+            }
+            ExprKind::And(l, r) => {
+                Value::Bool(self.expr(l, frame)?.bool() && self.expr(r, frame)?.bool())
+            }
+            ExprKind::Or(l, r) => {
+                Value::Bool(self.expr(l, frame)?.bool() || self.expr(r, frame)?.bool())
+            }
+            ExprKind::If(c, t, f) => {
+                if self.expr(c, frame)?.bool() {
+                    self.expr(t, frame)?
+                } else {
+                    self.expr(f, frame)?
+                }
+            }
+            ExprKind::Bind(slot, value, body) => {
+                frame[*slot] = self.expr(value, frame)?;
+                self.expr(body, frame)?
+            }
+        })
+    }
+
+    fn root_field(&self, attr: Attr, e: &Expr) -> Result<Value> {
+        let missing = |field: &str| {
+            RuntimeError::at(e.span, |span| RuntimeErrorKind::MissingAttribute {
+                field: field.into(),
+                unit: String::new(),
+                span,
+            })
+        };
+        match attr {
+            Attr::SceneUnits => Ok(Value::Units(self.ctx.units().into())),
+            Attr::Last(a) => {
+                let v = self
+                    .ctx
+                    .last(a)
+                    .ok_or_else(|| missing(&format!("last.{}", last_name(a))))?;
+                let fits = match (&v, e.ty) {
+                    (Value::Number(_), t) => t.is_numeric(),
+                    (Value::Bool(_), Type::Bool) => true,
+                    (Value::Symbol(s), Type::Symbol(f)) => s.family == f,
+                    _ => false,
+                };
+                if !fits {
+                    let expected = e.ty.to_string();
+                    return Err(RuntimeError::at(e.span, |span| {
+                        RuntimeErrorKind::BadContext {
+                            field: format!("last.{}", last_name(a)),
+                            span,
+                            expected,
+                        }
+                    }));
+                }
+                Ok(v)
+            }
+            Attr::History(a) => self
+                .ctx
+                .history(a)
+                .map(Value::Number)
+                .ok_or_else(|| missing("history field")),
+            _ => unreachable!("not a root field: {attr:?}"),
+        }
+    }
+
+    fn field(&self, base: &Value, attr: Attr, e: &Expr) -> Result<Value> {
+        match attr {
+            Attr::UnitsCount => Ok(Value::Number(base.units().len() as f64)),
+            Attr::UnitsEmpty => Ok(Value::Bool(base.units().is_empty())),
+            Attr::Unit(a) => {
+                let unit = base.unit();
+                let value = self.ctx.unit_field(unit, a).ok_or_else(|| {
+                    let field = crate::builtins::ATTRS
+                        .iter()
+                        .find(|s| s.attr == attr)
+                        .map_or("field", |s| s.name);
+                    RuntimeError::at(e.span, |span| RuntimeErrorKind::MissingAttribute {
+                        field: field.into(),
+                        unit: format!(" for unit {}", unit.0),
+                        span,
+                    })
+                })?;
+                Ok(Value::Number(value))
+            }
+            _ => unreachable!("not a value field: {attr:?}"),
+        }
+    }
+
+    fn builtin(
+        &self,
+        kind: FunctionKind,
+        args: &[Expr],
+        e: &Expr,
+        frame: &mut Vec<Value>,
+    ) -> Result<Value> {
+        let lambda = |i: usize| match &args[i].kind {
+            ExprKind::Lambda(slot, body) => (*slot, &**body),
+            _ => unreachable!("checked program: lambda argument"),
+        };
+        Ok(match kind {
+            FunctionKind::Count => Value::Number(self.expr(&args[0], frame)?.units().len() as f64),
+            FunctionKind::MinBy | FunctionKind::MaxBy => {
+                let units = self.expr(&args[0], frame)?.units();
+                let (slot, key) = lambda(1);
+                let mut best: Option<(f64, UnitId)> = None;
+                for &u in units.iter() {
+                    frame[slot] = Value::Unit(u);
+                    let k = self.expr(key, frame)?.number();
+                    let better = match best {
+                        None => true,
+                        Some((b, _)) if kind == FunctionKind::MinBy => k < b,
+                        Some((b, _)) => k > b,
+                    };
+                    if better {
+                        best = Some((k, u));
+                    }
+                }
+                let name = if kind == FunctionKind::MinBy {
+                    "min_by"
+                } else {
+                    "max_by"
+                };
+                match best {
+                    Some((_, u)) => Value::Unit(u),
+                    None => {
+                        return Err(RuntimeError::at(e.span, |span| {
+                            RuntimeErrorKind::EmptySelection {
+                                func: name.into(),
+                                span,
+                            }
+                        }));
+                    }
+                }
+            }
+            FunctionKind::Filter | FunctionKind::Any | FunctionKind::All => {
+                let units = self.expr(&args[0], frame)?.units();
+                let (slot, predicate) = lambda(1);
+                let mut kept = Vec::new();
+                for &u in units.iter() {
+                    frame[slot] = Value::Unit(u);
+                    let holds = self.expr(predicate, frame)?.bool();
+                    match kind {
+                        FunctionKind::Any if holds => return Ok(Value::Bool(true)),
+                        FunctionKind::All if !holds => return Ok(Value::Bool(false)),
+                        FunctionKind::Filter if holds => kept.push(u),
+                        _ => {}
+                    }
+                }
+                match kind {
+                    FunctionKind::Filter => Value::Units(Rc::from(kept)),
+                    FunctionKind::Any => Value::Bool(false),
+                    _ => Value::Bool(true),
+                }
+            }
+            FunctionKind::Min | FunctionKind::Max | FunctionKind::Abs | FunctionKind::Clamp => {
+                let v = args
+                    .iter()
+                    .map(|a| Ok(self.expr(a, frame)?.number()))
+                    .collect::<Result<Vec<f64>>>()?;
+                let r = match kind {
+                    FunctionKind::Min => v[0].min(v[1]),
+                    FunctionKind::Max => v[0].max(v[1]),
+                    FunctionKind::Abs => v[0].abs(),
+                    _ => v[0].max(v[1]).min(v[2]),
+                };
+                finite(r, e)?
+            }
+        })
+    }
+}
+
+fn finite(v: f64, e: &Expr) -> Result<Value> {
+    if v.is_nan() {
+        return Err(RuntimeError::at(e.span, |span| {
+            RuntimeErrorKind::NotANumber { span }
+        }));
+    }
+    Ok(Value::Number(v))
+}
+
+fn compare(op: Compare, a: &Value, b: &Value) -> bool {
+    if let (Value::Number(x), Value::Number(y)) = (a, b) {
+        return match op {
+            Compare::Eq => x == y,
+            Compare::Ne => x != y,
+            Compare::Lt => x < y,
+            Compare::Le => x <= y,
+            Compare::Gt => x > y,
+            Compare::Ge => x >= y,
+        };
+    }
+    match op {
+        Compare::Eq => a == b,
+        Compare::Ne => a != b,
+        _ => unreachable!("checked program: ordered comparison of {a:?} and {b:?}"),
+    }
+}
+
+fn direction(v: &Value) -> Direction {
+    match v {
+        Value::Symbol(Symbol { name: "random", .. }) => Direction::Random,
+        _ => Direction::Away,
+    }
+}
+
+fn last_name(attr: LastAttr) -> &'static str {
+    crate::builtins::ATTRS
+        .iter()
+        .find(|a| a.attr == Attr::Last(attr))
+        .map_or("field", |a| a.name)
+}
