@@ -35,15 +35,3 @@ pub fn module_list() -> String {
     let names: Vec<String> = MODULES.iter().map(|m| format!("`{}`", m.path)).collect();
     names.join(", ")
 }
-
-/// The module that defines `name`, and the definition's line (a cheap textual look-up for
-/// "add `use ...`" help; the checker does the real resolution).
-pub fn find_def(name: &str) -> Option<(&'static str, usize)> {
-    MODULES.iter().find_map(|m| {
-        m.text.lines().enumerate().find_map(|(i, line)| {
-            let rest = line.trim_start().strip_prefix("def ")?;
-            let defined = rest.split(|c: char| c == '(' || c.is_whitespace()).next()?;
-            (defined == name).then_some((m.path, i + 1))
-        })
-    })
-}

@@ -235,8 +235,11 @@ impl Checker {
                 "`{name}` is a function: call it, as in `{name}(...)`"
             ));
         }
-        if help.is_none() && s.strategy.is_none() {
-            help = Some("a def sees only its parameters, scene, last and history".into());
+        if help.is_none() {
+            help = Some(match s.strategy {
+                None => "a def sees only its parameters, scene, last and history".into(),
+                Some(_) => format!("declare it in the strategy, e.g. `param {name} = 10`"),
+            });
         }
         self.error(
             s.file,
@@ -303,10 +306,8 @@ impl Checker {
             return mk(ExprKind::Bool(false), Type::Error, span);
         };
         if attr.evidence {
-            s.evidence.push((
-                format!("{owner}.{}", attr.name).replace("unit.", "<unit>."),
-                span,
-            ));
+            s.evidence
+                .push((self.sources.slice(span).to_string(), span));
         }
         match base {
             None => mk(ExprKind::RootField(attr.attr), attr.ty, span),
@@ -416,9 +417,7 @@ impl Checker {
         candidates.extend(builtins::ACTIONS.iter().map(|a| a.name));
         let mut help = did_you_mean(name, candidates.iter().copied());
         if help.is_none() {
-            if let Some((module, _)) = crate::stdlib::find_def(name) {
-                help = Some(format!("it is in `{module}`: add `use {module}.{name}`"));
-            }
+            help = self.stdlib_hint(name);
         }
         self.error(
             s.file,
@@ -813,7 +812,10 @@ fn list(names: &[&str]) -> String {
 }
 
 /// "a length", "an area", "a unit".
-pub(super) fn article(ty: Type) -> String {
+pub(crate) fn article(ty: Type) -> String {
+    if ty == Type::Units {
+        return "units".into();
+    }
     let name = ty.to_string();
     let an = matches!(
         ty,
@@ -877,6 +879,12 @@ fn comparison_help(l: &Expr, r: &Expr, ordered: bool) -> Option<String> {
             l.ty
         ));
     }
+    if l.ty.is_numeric() && r.ty.is_numeric() {
+        let l = article(l.ty);
+        return Some(format!(
+            "both sides need one dimension: compare {l} with {l}"
+        ));
+    }
     None
 }
 
@@ -893,4 +901,28 @@ fn arithmetic_help(l: &Expr, r: &Expr, op: BinaryOp) -> Option<String> {
         return Some("arithmetic works on numbers, counts, lengths, areas and angles".into());
     }
     Some("pile knows numbers, lengths, areas (length * length) and angles; this would be none of them".into())
+}
+
+impl Checker {
+    /// Help for a function that is not visible: a stdlib definition, perhaps misspelt, that
+    /// the file did not import.
+    fn stdlib_hint(&self, name: &str) -> Option<String> {
+        let defs: Vec<(&str, &str)> = self
+            .modules
+            .iter()
+            .filter_map(|m| m.path.map(|path| (path, m)))
+            .flat_map(|(path, m)| m.own.iter().map(move |(n, _)| (path, n.as_str())))
+            .collect();
+        let found = match defs.iter().find(|(_, n)| *n == name) {
+            Some((_, n)) => *n,
+            None => *super::closest(name, defs.iter().map(|(_, n)| *n)).first()?,
+        };
+        let module = defs.iter().find(|(_, n)| *n == found).map(|(m, _)| *m)?;
+        let add = format!("add `use {module}.{found}`");
+        Some(if found == name {
+            format!("it is in `{module}`: {add}")
+        } else {
+            format!("did you mean `{found}`? It is in `{module}`: {add}")
+        })
+    }
 }

@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 pub use error::CheckError;
+pub(crate) use expr::article;
 pub use program::Program;
 pub use strategy::literal;
 pub use suggest::{closest, did_you_mean};
@@ -218,8 +219,11 @@ impl Checker {
                     match own.iter().find(|(n, _)| *n == name.node) {
                         Some((_, id)) => found.push((name.node.clone(), *id, name.span)),
                         None => {
+                            let defined: Vec<&str> = own.iter().map(|(n, _)| n.as_str()).collect();
                             let help =
-                                did_you_mean(&name.node, own.iter().map(|(n, _)| n.as_str()));
+                                did_you_mean(&name.node, defined.iter().copied()).or_else(|| {
+                                    Some(format!("`{path}` defines {}", defined.join(", ")))
+                                });
                             self.error(
                                 file,
                                 CheckError::UnknownImport {
@@ -376,7 +380,7 @@ pub(crate) fn value_meaning(name: &str) -> Option<String> {
     if builtins::ROOTS.iter().any(|r| r.name == name) {
         return Some("a root of the scene queries".into());
     }
-    builtins::symbol(name).map(|s| format!("a {} symbol", s.family.name()))
+    builtins::symbol(name).map(|s| format!("{} symbol", expr::article(Type::Symbol(s.family))))
 }
 
 /// What a name already means as a function (builtin or action), if anything.

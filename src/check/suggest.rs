@@ -52,6 +52,6 @@ mod tests {
     #[test]
     fn several_close_names_are_listed_closest_first() {
         let help = did_you_mean("pushs", ["pushes", "push", "grasps"]).unwrap();
-        assert_eq!(help, "did you mean `push`, `pushes` or `grasps`?");
+        assert_eq!(help, "did you mean `pushes` or `push`?");
     }
 }

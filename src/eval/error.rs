@@ -69,6 +69,19 @@ pub enum RuntimeErrorKind {
         span: SourceSpan,
     },
 
+    #[error("`{option}` of `{action}` is {value}")]
+    #[diagnostic(
+        code(pile::run::bad_option),
+        help("action lengths must be positive (a push `height` may be 0)")
+    )]
+    BadOption {
+        action: String,
+        option: String,
+        value: String,
+        #[label("evaluates to {value}")]
+        span: SourceSpan,
+    },
+
     #[error("evaluation took more than {limit} steps")]
     #[diagnostic(
         code(pile::run::step_limit),

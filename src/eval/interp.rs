@@ -276,6 +276,7 @@ impl Eval<'_, '_> {
                     .iter()
                     .map(|o| self.expr(o, frame))
                     .collect::<Result<Vec<_>>>()?;
+                check_options(*kind, options, &opts)?;
                 Value::Action(match kind {
                     ActionKind::Push => Action::Push(PushAction {
                         unit,
@@ -517,4 +518,28 @@ fn last_name(attr: LastAttr) -> &'static str {
         .iter()
         .find(|a| a.attr == Attr::Last(attr))
         .map_or("field", |a| a.name)
+}
+
+/// Action lengths must be positive (a push height may be zero: on the table).
+fn check_options(kind: ActionKind, options: &[Expr], values: &[Value]) -> Result<()> {
+    let spec = crate::builtins::ACTIONS
+        .iter()
+        .find(|a| a.kind == kind)
+        .expect("action spec");
+    for ((option, expr), value) in spec.options.iter().zip(options).zip(values) {
+        if let Value::Number(v) = value {
+            let bad = *v < 0.0 || (*v == 0.0 && option.name != "height");
+            if bad {
+                return Err(RuntimeError::at(expr.span, |span| {
+                    RuntimeErrorKind::BadOption {
+                        action: spec.name.into(),
+                        option: option.name.into(),
+                        value: format!("{:.1} mm", v * 1000.0),
+                        span,
+                    }
+                }));
+            }
+        }
+    }
+    Ok(())
 }

@@ -133,8 +133,11 @@ pub fn parse_overrides(
             };
             report(
                 CheckError::TypeMismatch {
-                    expected: format!("{} (the type of param `{name}`)", param.ty),
-                    found: ty.to_string(),
+                    expected: format!(
+                        "{} (the type of param `{name}`)",
+                        crate::check::article(param.ty)
+                    ),
+                    found: crate::check::article(ty),
                     span: value_span.into(),
                     help,
                 },

@@ -598,10 +598,9 @@ fn describe(rule: Rule) -> Option<&'static str> {
         | Rule::kw_complete
         | Rule::kw_test
         | Rule::kw_let => "a clause",
-        Rule::use_decl | Rule::def_decl | Rule::strategy_decl | Rule::kw_use | Rule::kw_def => {
-            "`use`, `def` or `strategy`"
-        }
-        Rule::kw_strategy => "`strategy`",
+        Rule::use_decl | Rule::kw_use => "`use`",
+        Rule::def_decl | Rule::kw_def => "`def`",
+        Rule::strategy_decl | Rule::kw_strategy => "`strategy`",
         Rule::kw_target => "`target`",
         Rule::kw_when => "`when`",
         Rule::kw_else => "`else`",
@@ -638,8 +637,12 @@ fn convert_error(text: &str, error: pest::error::Error<Rule>) -> SyntaxError {
     expected.sort();
     expected.dedup();
     if expected.contains(&"an expression") {
-        // A name is an expression too.
-        expected.retain(|e| *e != "a name");
+        // Names, brackets, blocks and `if` all start expressions.
+        expected.retain(|e| !matches!(*e, "a name" | "`(`" | "`{`" | "`if`"));
+    }
+    if expected.contains(&"an operator") {
+        // `.` starts a field access, a postfix operator.
+        expected.retain(|e| *e != "`.`");
     }
     let expected = match expected.as_slice() {
         [] => "something else".to_string(),
@@ -648,6 +651,12 @@ fn convert_error(text: &str, error: pest::error::Error<Rule>) -> SyntaxError {
     };
     let found = found_at(text, at);
     let help = hint(text, at, &found, &expected);
+    // At the end of the file, point just past the last token, where something is missing.
+    let at = if at >= text.len() {
+        text.trim_end().len()
+    } else {
+        at
+    };
     SyntaxError::Unexpected {
         found,
         span: (at, 0).into(),
