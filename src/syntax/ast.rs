@@ -6,6 +6,26 @@ use crate::source::{Span, Spanned};
 /// A name as written.
 pub type Ident = Spanned<String>;
 
+/// `PartialEq` over the listed fields only: spans are left out of equality, so that trees
+/// parsed from differently laid-out text compare equal.
+macro_rules! eq_without_spans {
+    ($($ty:ident { $($field:ident),* })*) => {
+        $(impl PartialEq for $ty {
+            fn eq(&self, other: &Self) -> bool {
+                true $(&& self.$field == other.$field)*
+            }
+        })*
+    };
+}
+
+eq_without_spans! {
+    UseDecl { module, names }
+    DefDecl { name, params, ret, body }
+    StrategyDecl { name, clauses }
+    Clause { kind }
+    Expr { kind }
+}
+
 /// One parsed file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct File {
@@ -25,7 +45,7 @@ pub enum Item {
 }
 
 /// `use std.targets.smallest_footprint`, `use std.targets.{a, b}`, `use std.targets.*`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct UseDecl {
     /// The module path (`std.targets`).
     pub module: Vec<Ident>,
@@ -45,7 +65,7 @@ pub enum UseNames {
 }
 
 /// `def name(p: type, ...) -> type = body`
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct DefDecl {
     /// Function name.
     pub name: Ident,
@@ -69,7 +89,7 @@ pub struct DefParam {
 }
 
 /// `strategy name { clauses }`
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct StrategyDecl {
     /// Strategy name.
     pub name: Ident,
@@ -80,7 +100,7 @@ pub struct StrategyDecl {
 }
 
 /// One clause of a strategy, with its span.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Clause {
     /// What the clause says.
     pub kind: ClauseKind,
@@ -131,7 +151,7 @@ pub enum ClauseKind {
 }
 
 /// An expression with its span.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Expr {
     /// What the expression is.
     pub kind: ExprKind,

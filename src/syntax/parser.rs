@@ -696,3 +696,96 @@ fn hint(text: &str, at: usize, found: &str, expected: &str) -> Option<String> {
 fn is_reserved(word: &str) -> bool {
     PileParser::parse(Rule::keyword, word).is_ok_and(|p| p.as_str() == word)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FILE: FileId = FileId(0);
+
+    #[test]
+    fn layout_does_not_change_the_tree() {
+        let a = parse_file(
+            FILE,
+            "strategy s { confident when a and b or not c.d > 2cm }",
+        )
+        .unwrap();
+        let b = parse_file(
+            FILE,
+            "# comment\nstrategy s {\n  confident when\n    a and b # why\n    or not c.d > 2cm\n}\n",
+        )
+        .unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn precedence_and_spans() {
+        let text = "-a.b * 2 + 3 < 4 and not x == y";
+        let e = parse_expr(FILE, text).unwrap();
+        let ExprKind::Binary(BinaryOp::And, l, r) = &e.kind else {
+            panic!("{e:?}")
+        };
+        assert_eq!((e.span.start, e.span.end), (0, text.len() as u32));
+        let ExprKind::Binary(BinaryOp::Lt, sum, _) = &l.kind else {
+            panic!("{l:?}")
+        };
+        let ExprKind::Binary(BinaryOp::Add, product, _) = &sum.kind else {
+            panic!("{sum:?}")
+        };
+        let ExprKind::Binary(BinaryOp::Mul, neg, _) = &product.kind else {
+            panic!()
+        };
+        // Unary minus binds tighter than `*`, field access tighter than minus.
+        let ExprKind::Unary(UnaryOp::Neg, field) = &neg.kind else {
+            panic!()
+        };
+        assert!(matches!(field.kind, ExprKind::Field(..)));
+        assert_eq!(
+            &text[neg.span.start as usize..neg.span.end as usize],
+            "-a.b"
+        );
+        // `not` applies to the whole comparison.
+        let ExprKind::Unary(UnaryOp::Not, cmp) = &r.kind else {
+            panic!("{r:?}")
+        };
+        assert!(matches!(cmp.kind, ExprKind::Binary(BinaryOp::Eq, ..)));
+    }
+
+    #[test]
+    fn quantities_carry_their_units() {
+        let e = parse_expr(FILE, "4cm").unwrap();
+        assert_eq!(e.kind, ExprKind::Quantity(4.0, QuantityUnit::Cm));
+        let e = parse_expr(FILE, "1.5cm2").unwrap();
+        assert_eq!(e.kind, ExprKind::Quantity(1.5, QuantityUnit::Cm2));
+        assert!(matches!(
+            parse_expr(FILE, "3kg"),
+            Err(SyntaxError::UnknownUnit { unit, .. }) if unit == "kg"
+        ));
+    }
+
+    #[test]
+    fn use_forms() {
+        let f = parse_file(
+            FILE,
+            "use std.targets.a use std.targets.{a, b,} use std.targets.*",
+        )
+        .unwrap();
+        let names: Vec<UseNames> = f
+            .items
+            .iter()
+            .map(|i| match i {
+                Item::Use(u) => u.names.clone(),
+                _ => panic!(),
+            })
+            .collect();
+        let name = |s: &str| {
+            UseNames::Some(vec![Spanned {
+                node: s.into(),
+                span: Span::new(FILE, 0, 0),
+            }])
+        };
+        assert_eq!(names[0], name("a"));
+        assert!(matches!(&names[1], UseNames::Some(v) if v.len() == 2));
+        assert_eq!(names[2], UseNames::All);
+    }
+}

@@ -1,0 +1,211 @@
+//! The `pile` binary: exit codes, output formats and messages, run as a user runs it.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn pile(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run pile")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pile-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn check_prints_one_ok_line_per_strategy() {
+    let out = pile(&[
+        "check",
+        "strategies/grasp_only.pile",
+        "strategies/fixed.pile",
+        "strategies/adaptive.pile",
+        "strategies/shape_based.pile",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let lines: Vec<String> = stdout(&out).lines().map(String::from).collect();
+    assert_eq!(
+        lines,
+        [
+            "ok: grasp_only (strategies/grasp_only.pile:8:10)",
+            "ok: fixed (strategies/fixed.pile:9:10)",
+            "ok: adaptive (strategies/adaptive.pile:9:10)",
+            "ok: shape_based (strategies/shape_based.pile:8:10)",
+        ]
+    );
+}
+
+#[test]
+fn check_reports_every_error_with_its_location_and_exits_1() {
+    let out = pile(&["check", "tests/cases/check/every_error_at_once.pile"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    for location in [
+        "every_error_at_once.pile:6:56",
+        "every_error_at_once.pile:7:37",
+        "every_error_at_once.pile:8:60",
+        "every_error_at_once.pile:9:37",
+        "every_error_at_once.pile:10:33",
+    ] {
+        assert!(err.contains(location), "{location} missing from:\n{err}");
+    }
+    assert!(err.contains("every_error_at_once.pile: 5 errors"), "{err}");
+    assert!(stdout(&out).is_empty());
+}
+
+#[test]
+fn check_json_is_for_tools() {
+    let out = pile(&[
+        "check",
+        "--format",
+        "json",
+        "tests/cases/check/unknown_name.pile",
+        "strategies/fixed.pile",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let bad = &json[0];
+    assert_eq!(bad["ok"], false);
+    let d = &bad["diagnostics"][0];
+    assert_eq!(d["code"], "pile::check::unknown_name");
+    assert_eq!(
+        (d["line"].as_u64(), d["column"].as_u64()),
+        (Some(6), Some(58))
+    );
+    assert_eq!(d["help"], "did you mean `ratio`?");
+    assert_eq!(d["labels"][0]["length"], 6);
+    assert_eq!(json[1]["ok"], true);
+    assert_eq!(json[1]["strategies"][0], "fixed");
+}
+
+#[test]
+fn check_names_an_unreadable_file() {
+    let out = pile(&["check", "no/such/file.pile"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("cannot read no/such/file.pile"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn builtins_lists_the_registry_as_text_and_json() {
+    let text = stdout(&pile(&["builtins"]));
+    for entry in [
+        "scene.units",
+        "<unit>.ratio",
+        "min_by(units: units, key: unit -> quantity)",
+        "push(unit, ...)",
+        "perception sparse",
+    ] {
+        assert!(text.contains(entry), "{entry} missing");
+    }
+    let out = pile(&["builtins", "--json"]);
+    assert!(out.status.success());
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let push = json["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "push")
+        .unwrap();
+    let options: Vec<&str> = push["options"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(options, ["max", "direction", "height"]);
+    assert_eq!(
+        json["queries"].as_array().unwrap().len(),
+        pile::builtins::ATTRS.len()
+    );
+}
+
+#[test]
+fn decide_evaluates_one_cycle_with_overrides() {
+    let ctx = temp_file(
+        "ctx.json",
+        r#"{"units": [{"id": 1, "area": 0.006, "pushes": 2, "ratio": 5.0}, {"id": 2, "area": 0.002}],
+            "last_target": 1, "last": {"action": "push", "topology": "matched", "matched": true}}"#,
+    );
+    let ctx = ctx.to_str().unwrap();
+    let out = pile(&["decide", "strategies/adaptive.pile", "--context", ctx]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let decision: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(
+        (decision["target"].as_u64(), decision["confident"].as_bool()),
+        (Some(1), Some(false))
+    );
+    assert_eq!(decision["action"]["kind"], "push");
+
+    let out = pile(&[
+        "decide",
+        "strategies/adaptive.pile",
+        "--context",
+        ctx,
+        "--set",
+        "ratio=4.0",
+    ]);
+    let decision: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(decision["action"]["kind"], "grasp");
+
+    let out = pile(&[
+        "decide",
+        "strategies/adaptive.pile",
+        "--context",
+        ctx,
+        "--set",
+        "ratoi=4.0",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("did you mean `ratio`?"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn decide_reports_runtime_errors_at_the_expression() {
+    let ctx = temp_file("empty.json", r#"{"units": []}"#);
+    let out = pile(&[
+        "decide",
+        "tests/cases/run/empty_selection.pile",
+        "--context",
+        ctx.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("pile::run::empty_selection"), "{err}");
+    assert!(err.contains("empty_selection.pile:3:12"), "{err}");
+}
+
+#[test]
+fn decide_rejects_a_bad_context_file_by_name() {
+    let ctx = temp_file("bad.json", r#"{"units": [{"id": 1, "aera": 0.1}]}"#);
+    let out = pile(&[
+        "decide",
+        "strategies/adaptive.pile",
+        "--context",
+        ctx.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("bad.json") && err.contains("aera"), "{err}");
+}
