@@ -137,10 +137,81 @@ const FRAGMENTS: &[&str] = &[
     "true",
     "false",
     "count(",
+    "(true)",
+    " and (target.ratio > 1.0 or true)",
+    "(1cm + 2cm)",
+    "-(3)",
+    "{ let x = 2; x }",
+    "if true { 1cm } else { 2cm }",
+    " and not (last.action == push)",
+    "use std.targets.*\n",
 ];
+
+/// Random expressions from the grammar (well-formed, not always well-typed).
+fn expression() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        Just("true".to_string()),
+        Just("false".to_string()),
+        Just("2".to_string()),
+        Just("1.5".to_string()),
+        Just("4cm".to_string()),
+        Just("20cm2".to_string()),
+        Just("10deg".to_string()),
+        Just("target.ratio".to_string()),
+        Just("target.area".to_string()),
+        Just("target.pushes".to_string()),
+        Just("target.clearance".to_string()),
+        Just("scene.units.count".to_string()),
+        Just("last.action".to_string()),
+        Just("last.matched".to_string()),
+        Just("history.pushes".to_string()),
+        Just("push".to_string()),
+        Just("split".to_string()),
+    ];
+    leaf.prop_recursive(6, 48, 3, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|a| format!("({a})")),
+            inner.clone().prop_map(|a| format!("not {a}")),
+            inner.clone().prop_map(|a| format!("-{a}")),
+            (
+                inner.clone(),
+                inner.clone(),
+                prop::sample::select(vec![
+                    "and", "or", "==", "!=", "<", "<=", ">", ">=", "+", "-", "*", "/",
+                ])
+            )
+                .prop_map(|(a, b, op)| format!("{a} {op} {b}")),
+            (inner.clone(), inner.clone(), inner.clone())
+                .prop_map(|(a, b, c)| format!("if {a} {{ {b} }} else {{ {c} }}")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("{{ let x = {a}; {b} }}")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("min({a}, {b})")),
+            inner
+                .clone()
+                .prop_map(|a| format!("max_by(scene.units, u -> {a}).area")),
+            inner
+                .clone()
+                .prop_map(|a| format!("any(scene.units, u -> {a})")),
+            inner.prop_map(|a| format!("count(filter(scene.units, u -> {a}))")),
+        ]
+    })
+}
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn generated_expressions(confident in expression(), length in expression()) {
+        let text = format!(
+            "strategy s {{
+                incomplete when scene.units.count > 0
+                select min_by(scene.units, u -> u.area)
+                confident when {confident}
+                complete grasp(target)
+                test push(target, max: {length})
+            }}"
+        );
+        check_never_panics(&text);
+    }
 
     #[test]
     fn arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {

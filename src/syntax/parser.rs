@@ -398,6 +398,13 @@ impl Builder {
         let span = self.span(&pair);
         let kind = match pair.as_rule() {
             Rule::expr => return self.expr(pair),
+            Rule::paren => {
+                let inner = self.parts(pair).next().expect("parenthesised expression");
+                let mut e = self.expr(inner)?;
+                // The brackets belong to the expression's span.
+                e.span = span;
+                return Ok(e);
+            }
             Rule::number => ExprKind::Number(self.number(pair.as_str(), span)?),
             Rule::quantity => {
                 let text = pair.as_str();
@@ -564,6 +571,7 @@ fn describe(rule: Rule) -> Option<&'static str> {
         | Rule::neg
         | Rule::not
         | Rule::named_arg
+        | Rule::paren
         | Rule::lambda => "an expression",
         Rule::or
         | Rule::and
