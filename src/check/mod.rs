@@ -4,8 +4,11 @@
 //! definitions, types every expression, checks clauses, arity and named arguments, finds
 //! cycles among `def`s, and reports every error it finds at once.
 
+mod call;
 mod error;
 mod expr;
+mod help;
+mod perception;
 pub mod program;
 mod strategy;
 mod suggest;
@@ -15,7 +18,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 pub use error::CheckError;
-pub(crate) use expr::article;
+pub(crate) use help::article;
 pub use program::Program;
 pub use strategy::literal;
 pub use suggest::{closest, did_you_mean};
@@ -380,7 +383,7 @@ pub(crate) fn value_meaning(name: &str) -> Option<String> {
     if builtins::ROOTS.iter().any(|r| r.name == name) {
         return Some("a root of the scene queries".into());
     }
-    builtins::symbol(name).map(|s| format!("{} symbol", expr::article(Type::Symbol(s.family))))
+    builtins::symbol(name).map(|s| format!("{} symbol", help::article(Type::Symbol(s.family))))
 }
 
 /// What a name already means as a function (builtin or action), if anything.

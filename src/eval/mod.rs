@@ -3,6 +3,7 @@
 
 mod context;
 mod error;
+mod expr;
 mod interp;
 mod overrides;
 mod value;

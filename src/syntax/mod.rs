@@ -5,7 +5,10 @@
 
 pub mod ast;
 mod error;
+mod limits;
 mod parser;
+mod pest_error;
 
 pub use error::SyntaxError;
-pub use parser::{MAX_DEPTH, MAX_TREE_DEPTH, parse_expr, parse_file};
+pub use limits::{MAX_DEPTH, MAX_TREE_DEPTH};
+pub use parser::{parse_expr, parse_file};

@@ -5,23 +5,18 @@
 use std::sync::LazyLock;
 
 use pest::Parser as _;
-use pest::error::{ErrorVariant, InputLocation};
 use pest::iterators::{Pair, Pairs};
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 
 use super::ast::*;
 use super::error::SyntaxError;
+use super::limits::{check_nesting, check_tree_depth};
+use super::pest_error::{convert_error, found_at};
 use crate::source::{FileId, Span, Spanned};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "../grammar/pile.pest"]
-struct PileParser;
-
-/// Deepest nesting of brackets, blocks and prefix operators accepted.
-pub const MAX_DEPTH: usize = 64;
-
-/// Deepest expression tree accepted (operator chains count one level per operator).
-pub const MAX_TREE_DEPTH: usize = 256;
+pub(super) struct PileParser;
 
 static PRATT: LazyLock<PrattParser<Rule>> = LazyLock::new(|| {
     PrattParser::new()
@@ -112,83 +107,6 @@ pub fn parse_expr(file: FileId, text: &str) -> Result<Expr, SyntaxError> {
     let expr = Builder { file }.expr(pair)?;
     check_tree_depth(&expr)?;
     Ok(expr)
-}
-
-/// Rejects input nested deeper than [`MAX_DEPTH`] before pest recurses into it: brackets,
-/// blocks and runs of prefix operators (which the Pratt parser recurses on) all count.
-fn check_nesting(text: &str) -> Result<(), SyntaxError> {
-    let (mut depth, mut run) = (0usize, 0usize);
-    let mut chars = text.char_indices().peekable();
-    while let Some((i, c)) = chars.next() {
-        let mut width = c.len_utf8();
-        match c {
-            '#' => {
-                while chars.next_if(|&(_, c)| c != '\n').is_some() {}
-                continue;
-            }
-            '(' | '{' => {
-                depth += 1;
-                run = 0;
-            }
-            ')' | '}' => {
-                depth = depth.saturating_sub(1);
-                run = 0;
-            }
-            '-' => run += 1,
-            c if c.is_whitespace() => {}
-            c if c.is_alphanumeric() || c == '_' => {
-                let mut end = i + width;
-                while let Some((j, d)) = chars.next_if(|&(_, d)| d.is_alphanumeric() || d == '_') {
-                    end = j + d.len_utf8();
-                }
-                width = end - i;
-                if &text[i..end] == "not" {
-                    run += 1;
-                } else {
-                    run = 0;
-                }
-            }
-            _ => run = 0,
-        }
-        if depth + run > MAX_DEPTH {
-            return Err(SyntaxError::TooDeep {
-                span: (i, width).into(),
-                limit: MAX_DEPTH,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Rejects trees deeper than [`MAX_TREE_DEPTH`] (long operator chains), so that the checker
-/// and the interpreter, which recurse, stay within their stacks. Iterative on purpose.
-fn check_tree_depth(expr: &Expr) -> Result<(), SyntaxError> {
-    let mut stack = vec![(expr, 1usize)];
-    while let Some((e, d)) = stack.pop() {
-        if d > MAX_TREE_DEPTH {
-            return Err(SyntaxError::TooDeep {
-                span: e.span.into(),
-                limit: MAX_TREE_DEPTH,
-            });
-        }
-        match &e.kind {
-            ExprKind::Number(_)
-            | ExprKind::Quantity(..)
-            | ExprKind::Bool(_)
-            | ExprKind::Name(_) => {}
-            ExprKind::Field(inner, _) | ExprKind::Unary(_, inner) | ExprKind::Lambda(_, inner) => {
-                stack.push((inner, d + 1))
-            }
-            ExprKind::Call { args, .. } => stack.extend(args.iter().map(|a| (&a.value, d + 1))),
-            ExprKind::Binary(_, l, r) => stack.extend([(&**l, d + 1), (&**r, d + 1)]),
-            ExprKind::If(c, t, f) => stack.extend([(&**c, d + 1), (&**t, d + 1), (&**f, d + 1)]),
-            ExprKind::Block(lets, value) => {
-                stack.extend(lets.iter().map(|(_, v)| (v, d + 1)));
-                stack.push((value, d + 1));
-            }
-        }
-    }
-    Ok(())
 }
 
 struct Builder {
@@ -542,167 +460,6 @@ fn is_token(rule: Rule) -> bool {
                 | Rule::arrow
                 | Rule::assign
         )
-}
-
-/// What a rule stands for in an error message, grouped so that lists stay short.
-fn describe(rule: Rule) -> Option<&'static str> {
-    Some(match rule {
-        Rule::lparen => "`(`",
-        Rule::rparen => "`)`",
-        Rule::lbrace => "`{`",
-        Rule::rbrace => "`}`",
-        Rule::comma => "`,`",
-        Rule::colon => "`:`",
-        Rule::semicolon => "`;`",
-        Rule::dot => "`.`",
-        Rule::arrow => "`->`",
-        Rule::assign => "`=`",
-        Rule::glob => "`*`",
-        Rule::use_group => "`{`",
-        Rule::ident | Rule::type_name => "a name",
-        Rule::expr
-        | Rule::number
-        | Rule::quantity
-        | Rule::bad_quantity
-        | Rule::boolean
-        | Rule::call
-        | Rule::if_expr
-        | Rule::block
-        | Rule::neg
-        | Rule::not
-        | Rule::named_arg
-        | Rule::paren
-        | Rule::lambda => "an expression",
-        Rule::or
-        | Rule::and
-        | Rule::eq
-        | Rule::ne
-        | Rule::lt
-        | Rule::le
-        | Rule::gt
-        | Rule::ge
-        | Rule::add
-        | Rule::sub
-        | Rule::mul
-        | Rule::div
-        | Rule::field => "an operator",
-        Rule::param_clause
-        | Rule::perception_clause
-        | Rule::incomplete_clause
-        | Rule::done_clause
-        | Rule::keep_clause
-        | Rule::select_clause
-        | Rule::confident_clause
-        | Rule::complete_clause
-        | Rule::test_clause
-        | Rule::let_clause
-        | Rule::kw_param
-        | Rule::kw_perception
-        | Rule::kw_incomplete
-        | Rule::kw_done
-        | Rule::kw_keep
-        | Rule::kw_select
-        | Rule::kw_confident
-        | Rule::kw_complete
-        | Rule::kw_test
-        | Rule::kw_let => "a clause",
-        Rule::use_decl | Rule::kw_use => "`use`",
-        Rule::def_decl | Rule::kw_def => "`def`",
-        Rule::strategy_decl | Rule::kw_strategy => "`strategy`",
-        Rule::kw_target => "`target`",
-        Rule::kw_when => "`when`",
-        Rule::kw_else => "`else`",
-        Rule::kw_if => "`if`",
-        Rule::EOI => "end of file",
-        _ => return None,
-    })
-}
-
-fn found_at(text: &str, at: usize) -> String {
-    let rest = &text[at.min(text.len())..];
-    let token: String = match rest.chars().next() {
-        None => return "end of file".into(),
-        Some(c) if c.is_alphanumeric() || c == '_' => rest
-            .chars()
-            .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.')
-            .collect(),
-        Some(c) => c.to_string(),
-    };
-    format!("`{token}`")
-}
-
-fn convert_error(text: &str, error: pest::error::Error<Rule>) -> SyntaxError {
-    let at = match error.location {
-        InputLocation::Pos(p) => p,
-        InputLocation::Span((s, _)) => s,
-    };
-    let mut expected: Vec<&str> = match &error.variant {
-        ErrorVariant::ParsingError { positives, .. } => {
-            positives.iter().filter_map(|r| describe(*r)).collect()
-        }
-        ErrorVariant::CustomError { .. } => Vec::new(),
-    };
-    expected.sort();
-    expected.dedup();
-    if expected.contains(&"an expression") {
-        // Names, brackets, blocks and `if` all start expressions.
-        expected.retain(|e| !matches!(*e, "a name" | "`(`" | "`{`" | "`if`"));
-    }
-    if expected.contains(&"an operator") {
-        // `.` starts a field access, a postfix operator.
-        expected.retain(|e| *e != "`.`");
-    }
-    let expected = match expected.as_slice() {
-        [] => "something else".to_string(),
-        [one] => one.to_string(),
-        [init @ .., last] => format!("{} or {last}", init.join(", ")),
-    };
-    let found = found_at(text, at);
-    let help = hint(text, at, &found, &expected);
-    // At the end of the file, point just past the last token, where something is missing.
-    let at = if at >= text.len() {
-        text.trim_end().len()
-    } else {
-        at
-    };
-    SyntaxError::Unexpected {
-        found,
-        span: (at, 0).into(),
-        expected,
-        help,
-    }
-}
-
-/// Help for the mistakes people make most.
-fn hint(text: &str, at: usize, found: &str, expected: &str) -> Option<String> {
-    let word = found.trim_matches('`');
-    let before = text[..at].trim_end();
-    if expected.contains("a clause") && !expected.contains("an operator") {
-        return Some(
-            "a strategy holds clauses: param, perception, incomplete when, done when, \
-             keep target when, select, confident when, complete, test, let"
-                .into(),
-        );
-    }
-    if found == "`=`" && expected.contains("an operator") {
-        return Some("compare with `==`".into());
-    }
-    if matches!(word, "&&" | "&" | "||" | "|" | "!") {
-        return Some("write `and`, `or` and `not`".into());
-    }
-    if before.ends_with(',') && (found == "`)`" || found == "`}`") {
-        return None;
-    }
-    if expected.contains("a name") && is_reserved(word) {
-        return Some(format!(
-            "`{word}` is a keyword and cannot be used as a name"
-        ));
-    }
-    None
-}
-
-fn is_reserved(word: &str) -> bool {
-    PileParser::parse(Rule::keyword, word).is_ok_and(|p| p.as_str() == word)
 }
 
 #[cfg(test)]
