@@ -27,6 +27,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod eval;
 pub mod observation;
+pub mod planning;
 pub mod source;
 pub mod stdlib;
 pub mod strategies;
