@@ -26,6 +26,7 @@ pub mod builtins;
 pub mod check;
 pub mod diagnostic;
 pub mod eval;
+pub mod experiment;
 pub mod observation;
 pub mod planning;
 pub mod source;
