@@ -27,6 +27,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod eval;
 pub mod experiment;
+pub mod framework;
 pub mod observation;
 pub mod planning;
 pub mod source;
