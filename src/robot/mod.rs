@@ -1,0 +1,41 @@
+//! Robot backends: the [`Robot`] trait the interaction loop drives, and its implementations.
+//!
+//! A backend observes the table as an [`Observation`](crate::observation::Observation), pushes
+//! with the closed gripper and grasps-and-places top-down. Every backend guards its
+//! [`Workspace`]: a motion that would leave it is refused with
+//! [`RobotError::OutsideWorkspace`] before anything moves. The simulator lives in [`sim`].
+
+mod command;
+mod error;
+pub mod sim;
+mod workspace;
+
+pub use command::{GraspCommand, GraspReport, PushCommand, PushReport};
+pub use error::RobotError;
+pub use workspace::Workspace;
+
+use crate::observation::Observation;
+
+/// A robot that can look at the pile, push it and grasp from it.
+///
+/// Implemented by the simulator ([`sim::SimRobot`]) and by the ROS 2 backend. Methods take
+/// `&mut self` because each action changes the world and advances the robot's clock.
+pub trait Robot {
+    /// Captures one RGB-D frame of the table.
+    fn observe(&mut self) -> Result<Observation, RobotError>;
+
+    /// Pushes in a straight line with the closed gripper; refused outside the workspace.
+    fn push(&mut self, command: &PushCommand) -> Result<PushReport, RobotError>;
+
+    /// Grasps top-down, lifts, carries to the next arrangement slot and releases.
+    fn grasp_and_place(&mut self, command: &GraspCommand) -> Result<GraspReport, RobotError>;
+
+    /// The workspace that the guard enforces.
+    fn workspace(&self) -> Workspace;
+
+    /// Largest gripper opening, metres (inner finger distance).
+    fn max_opening(&self) -> f64;
+
+    /// Robot time spent so far, seconds (simulated, or wall time on a real robot).
+    fn elapsed(&self) -> f64;
+}

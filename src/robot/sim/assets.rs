@@ -1,0 +1,167 @@
+//! Loading meshes from `assets/`: OBJ + MTL + PNG/JPEG textures (tobj, image), scaled,
+//! rotated into the table's z-up convention and centred on their bounding box.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use parry3d::math::{Rotation, Vector};
+
+use super::SimError;
+use super::material::Texture;
+use super::mesh::{RenderMesh, Surface};
+
+/// Caches loaded meshes and textures by path so that repeated items share them.
+#[derive(Default)]
+pub struct AssetCache {
+    meshes: HashMap<(PathBuf, [u32; 3], [i32; 3]), Arc<RenderMesh>>,
+    textures: HashMap<PathBuf, Arc<Texture>>,
+}
+
+impl AssetCache {
+    /// Loads (or reuses) the OBJ at `path`, scaled per axis then rotated by `rotate_deg`
+    /// (degrees about x, then y, then z), translated so its bounding box is centred at 0.
+    pub fn mesh(
+        &mut self,
+        path: &Path,
+        scale: [f64; 3],
+        rotate_deg: [f64; 3],
+    ) -> Result<Arc<RenderMesh>, SimError> {
+        let key = (
+            path.to_path_buf(),
+            scale.map(|s| (s as f32).to_bits()),
+            rotate_deg.map(|r| (r * 1000.0) as i32),
+        );
+        if let Some(m) = self.meshes.get(&key) {
+            return Ok(m.clone());
+        }
+        let mesh = Arc::new(self.load_obj(path, scale, rotate_deg)?);
+        self.meshes.insert(key, mesh.clone());
+        Ok(mesh)
+    }
+
+    fn texture(&mut self, path: &Path) -> Result<Arc<Texture>, SimError> {
+        if let Some(t) = self.textures.get(path) {
+            return Ok(t.clone());
+        }
+        let t = Arc::new(Texture::load(path)?);
+        self.textures.insert(path.to_path_buf(), t.clone());
+        Ok(t)
+    }
+
+    fn load_obj(
+        &mut self,
+        path: &Path,
+        scale: [f64; 3],
+        rotate_deg: [f64; 3],
+    ) -> Result<RenderMesh, SimError> {
+        let asset_err = |problem: String| SimError::Asset {
+            path: path.to_path_buf(),
+            problem,
+        };
+        let options = tobj::LoadOptions {
+            single_index: true,
+            triangulate: true,
+            ignore_points: true,
+            ignore_lines: true,
+        };
+        let (models, materials) =
+            tobj::load_obj(path, &options).map_err(|e| asset_err(e.to_string()))?;
+        // A missing or broken MTL leaves the mesh grey rather than failing the scene.
+        let materials = materials.unwrap_or_default();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut surfaces: Vec<Surface> = Vec::new();
+        for m in &materials {
+            let tint = m.diffuse.unwrap_or([0.8, 0.8, 0.8]);
+            let surface = match &m.diffuse_texture {
+                Some(t) => {
+                    let file = find_texture(dir, t).ok_or_else(|| {
+                        asset_err(format!("texture `{t}` of material `{}` not found", m.name))
+                    })?;
+                    // Textures carry their own colour; the MTL's Kd of 0.8 would only darken.
+                    let _ = tint;
+                    Surface::Texture {
+                        image: self.texture(&file)?,
+                        tint: [1.0, 1.0, 1.0],
+                    }
+                }
+                None => Surface::Color(tint),
+            };
+            surfaces.push(surface);
+        }
+        let default_surface = surfaces.len() as u16;
+        surfaces.push(Surface::Color([0.7, 0.7, 0.7]));
+
+        let rot = Rotation::from_euler(
+            parry3d::glamx::EulerRot::ZYX,
+            rotate_deg[2].to_radians() as f32,
+            rotate_deg[1].to_radians() as f32,
+            rotate_deg[0].to_radians() as f32,
+        );
+        let s = Vector::new(scale[0] as f32, scale[1] as f32, scale[2] as f32);
+        let (mut positions, mut normals, mut uvs, mut triangles, mut tri_surface) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for model in &models {
+            let m = &model.mesh;
+            let base = positions.len() as u32;
+            let n = m.positions.len() / 3;
+            for i in 0..n {
+                let p = Vector::new(
+                    m.positions[3 * i],
+                    m.positions[3 * i + 1],
+                    m.positions[3 * i + 2],
+                );
+                positions.push(rot * (p * s));
+                if m.normals.len() == m.positions.len() {
+                    let q =
+                        Vector::new(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+                    // Normals transform with the inverse scale.
+                    normals.push((rot * (q / s)).normalize_or_zero());
+                }
+                if m.texcoords.len() >= 2 * n {
+                    uvs.push([m.texcoords[2 * i], m.texcoords[2 * i + 1]]);
+                } else {
+                    uvs.push([0.0, 0.0]);
+                }
+            }
+            let surface = m
+                .material_id
+                .filter(|&id| id < materials.len())
+                .map_or(default_surface, |id| id as u16);
+            for t in m.indices.chunks_exact(3) {
+                triangles.push([base + t[0], base + t[1], base + t[2]]);
+                tri_surface.push(surface);
+            }
+        }
+        if triangles.is_empty() {
+            return Err(asset_err("the OBJ has no triangles".into()));
+        }
+        let (lo, hi) = positions.iter().fold(
+            (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let centre = (lo + hi) / 2.0;
+        for p in &mut positions {
+            *p -= centre;
+        }
+        if normals.len() != positions.len() {
+            normals.clear();
+        }
+        RenderMesh::new(positions, normals, uvs, triangles, tri_surface, surfaces)
+            .map_err(asset_err)
+    }
+}
+
+/// Resolves an MTL texture reference: as written, then next to the OBJ, then in a
+/// `textures/` folder beside or above it (the robosuite layout).
+fn find_texture(dir: &Path, name: &str) -> Option<PathBuf> {
+    let file = Path::new(name).file_name()?;
+    [
+        dir.join(name),
+        dir.join(file),
+        dir.join("textures").join(file),
+        dir.join("..").join("textures").join(file),
+    ]
+    .into_iter()
+    .find(|p| p.is_file())
+}

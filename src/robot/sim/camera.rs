@@ -1,0 +1,294 @@
+//! The Kinect-like head camera: pose, projection and the parallel ray-cast renderer.
+//!
+//! Each pixel's ray is tested analytically against the table and floor planes and, through
+//! per-item BVHs (parry `TriMesh`), against the items whose screen rectangle covers it.
+//! Colour comes from the item's texture or pattern in its own frame, Lambert shaded; depth
+//! gets the Kinect v1 noise model. Rows render in parallel with rayon; every random number
+//! is a hash of (seed, frame, pixel), so frames are identical byte for byte.
+
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use parry3d::query::{Ray, RayCast};
+use rapier3d::prelude::{Pose, Rotation, Vector};
+use rayon::prelude::*;
+
+use super::material::albedo;
+use super::noise;
+use super::scene::CameraSpec;
+use super::truth::InstanceImage;
+use super::world::{FLOOR_Z, SimWorld, TABLE_X, TABLE_Y};
+use crate::observation::{Intrinsics, Observation};
+
+/// Camera model and placement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Pinhole model (Kinect v1 by default).
+    pub intrinsics: Intrinsics,
+    /// Camera-to-table transform (optical frame: x right, y down, z forward).
+    pub pose: Pose,
+    /// Whether to add depth noise, quantisation and dropouts.
+    pub noise: bool,
+}
+
+const LIGHT: Vector = Vector::new(-0.35, 0.25, 0.9);
+const TABLE_RGB: [f32; 3] = [0.80, 0.76, 0.68];
+const FLOOR_RGB: [f32; 3] = [0.30, 0.30, 0.32];
+
+impl Camera {
+    /// A PR2-like head camera: behind the table's -x edge, looking down at `spec.target`.
+    pub fn from_spec(spec: &CameraSpec) -> Camera {
+        let el = (spec.elevation_deg as f32).to_radians();
+        let target = Vector::new(spec.target[0] as f32, spec.target[1] as f32, 0.0);
+        let forward = Vector::new(el.cos(), 0.0, -el.sin());
+        let eye = target - forward * spec.distance as f32;
+        Camera::looking(eye, target, Intrinsics::KINECT_V1, spec.noise)
+    }
+
+    /// A camera at `eye` looking at `target` with the table's z axis as up.
+    pub fn looking(eye: Vector, target: Vector, intrinsics: Intrinsics, noise: bool) -> Camera {
+        let forward = (target - eye).normalize();
+        let right = forward.cross(Vector::Z).normalize();
+        let down = forward.cross(right);
+        let rot = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(right, down, forward));
+        Camera {
+            intrinsics,
+            pose: Pose::from_parts(eye, rot),
+            noise,
+        }
+    }
+
+    /// The camera pose as the nalgebra isometry of [`Observation::camera_pose`].
+    pub fn isometry(&self) -> Isometry3<f64> {
+        let m = rapier3d::glamx::Mat3::from_quat(self.pose.rotation);
+        let cols = m.to_cols_array().map(f64::from);
+        let r = Matrix3::from_column_slice(&cols);
+        let t = self.pose.translation;
+        Isometry3::from_parts(
+            Translation3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+        )
+    }
+
+    /// Projects a table-frame point to pixel coordinates, `None` behind the camera.
+    pub fn project(&self, p: Vector) -> Option<(f64, f64)> {
+        let c = self.pose.inverse_transform_point(p);
+        self.intrinsics
+            .project(&Point3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)))
+    }
+
+    /// True if the table-frame point projects inside the image.
+    pub fn sees(&self, p: Vector) -> bool {
+        self.project(p).is_some_and(|(u, v)| {
+            u >= 0.0
+                && v >= 0.0
+                && u < f64::from(self.intrinsics.width)
+                && v < f64::from(self.intrinsics.height)
+        })
+    }
+}
+
+/// An item prepared for one frame: its pose and screen rectangle.
+struct Visible<'a> {
+    id: u16,
+    pose: Pose,
+    inverse: Pose,
+    mesh: &'a super::mesh::RenderMesh,
+    look: &'a super::scene::Look,
+    rect: [i64; 4],
+}
+
+/// Renders the world from its camera: the observation and the instance-id ground truth.
+pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
+    let cam = &world.camera;
+    let k = cam.intrinsics;
+    let (w, h) = (k.width as usize, k.height as usize);
+    let visible: Vec<Visible<'_>> = world
+        .items
+        .iter()
+        .map(|it| {
+            let pose = *world.physics.bodies[it.body].position();
+            Visible {
+                id: it.id.0 + 1,
+                pose,
+                inverse: pose.inverse(),
+                mesh: &it.mesh,
+                look: &it.look,
+                rect: screen_rect(cam, pose.translation, it.mesh.radius),
+            }
+        })
+        .filter(|v| v.rect[0] <= v.rect[2] && v.rect[1] <= v.rect[3])
+        .collect();
+    let mut rgb = vec![[0u8; 3]; w * h];
+    let mut depth = vec![f32::NAN; w * h];
+    let mut ids = vec![0u16; w * h];
+    let seed = noise::mix(world.seed ^ noise::mix(frame));
+    rgb.par_chunks_mut(w)
+        .zip(depth.par_chunks_mut(w))
+        .zip(ids.par_chunks_mut(w))
+        .enumerate()
+        .for_each(|(v, ((rgb_row, depth_row), id_row))| {
+            let row: Vec<&Visible<'_>> = visible
+                .iter()
+                .filter(|it| it.rect[1] <= v as i64 && v as i64 <= it.rect[3])
+                .collect();
+            for u in 0..w {
+                let px = shade_pixel(cam, &row, u, v, seed ^ noise::mix((v * w + u) as u64));
+                rgb_row[u] = px.0;
+                depth_row[u] = px.1;
+                id_row[u] = px.2;
+            }
+        });
+    let obs = Observation {
+        intrinsics: k,
+        rgb,
+        depth,
+        camera_pose: Some(cam.isometry()),
+        stamp: world.time,
+    };
+    (
+        obs,
+        InstanceImage {
+            width: k.width,
+            height: k.height,
+            ids,
+        },
+    )
+}
+
+/// Conservative pixel rectangle of a bounding sphere; the whole image if it straddles the
+/// camera plane.
+fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
+    let k = cam.intrinsics;
+    let full = [0, 0, i64::from(k.width) - 1, i64::from(k.height) - 1];
+    let c = cam.pose.inverse_transform_point(centre);
+    if c.z - radius < 0.02 {
+        return full;
+    }
+    let (mut lo, mut hi) = ((f64::MAX, f64::MAX), (f64::MIN, f64::MIN));
+    for corner in 0..8 {
+        let d = |bit: u32| {
+            if corner & (1 << bit) != 0 {
+                radius
+            } else {
+                -radius
+            }
+        };
+        let p = c + Vector::new(d(0), d(1), d(2));
+        let Some((u, v)) = k.project(&Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z)))
+        else {
+            return full;
+        };
+        lo = (lo.0.min(u), lo.1.min(v));
+        hi = (hi.0.max(u), hi.1.max(v));
+    }
+    [
+        (lo.0.floor() as i64).max(0),
+        (lo.1.floor() as i64).max(0),
+        (hi.0.ceil() as i64).min(full[2]),
+        (hi.1.ceil() as i64).min(full[3]),
+    ]
+}
+
+/// Colour, depth and instance id of pixel (u, v).
+fn shade_pixel(
+    cam: &Camera,
+    row: &[&Visible<'_>],
+    u: usize,
+    v: usize,
+    hash: u64,
+) -> ([u8; 3], f32, u16) {
+    let k = &cam.intrinsics;
+    // Ray direction with unit optical-axis component, so the hit parameter is the depth z.
+    let dc = Vector::new(
+        ((u as f64 - k.cx) / k.fx) as f32,
+        ((v as f64 - k.cy) / k.fy) as f32,
+        1.0,
+    );
+    let origin = cam.pose.translation;
+    let dir = cam.pose.rotation * dc;
+    let mut best = f32::MAX;
+    let mut color = [0.0f32; 3];
+    let mut normal = Vector::Z;
+    let mut id = 0u16;
+    for (z, rgb, x, y) in [
+        (0.0, TABLE_RGB, TABLE_X, TABLE_Y),
+        (FLOOR_Z, FLOOR_RGB, [-9.0, 9.0], [-9.0, 9.0]),
+    ] {
+        if dir.z < 0.0 {
+            let t = (z - origin.z) / dir.z;
+            let p = origin + dir * t;
+            if t < best && (x[0]..=x[1]).contains(&p.x) && (y[0]..=y[1]).contains(&p.y) {
+                best = t;
+                color = rgb;
+            }
+        }
+    }
+    let mut hit_item = None;
+    for it in row {
+        let (ui, vi) = (u as i64, v as i64);
+        if ui < it.rect[0] || ui > it.rect[2] {
+            continue;
+        }
+        let _ = vi;
+        let ray = Ray::new(it.inverse * origin, it.inverse.rotation * dir);
+        if let Some(hit) = it.mesh.bvh.cast_local_ray_and_get_normal(&ray, best, true) {
+            if hit.time_of_impact < best {
+                best = hit.time_of_impact;
+                hit_item = Some((*it, ray, hit.subshape as usize));
+            }
+        }
+    }
+    if let Some((it, ray, tri)) = hit_item {
+        let p = ray.origin + ray.dir * best;
+        let m = it.mesh;
+        let [a, b, c] = m.triangles[tri].map(|i| m.positions[i as usize]);
+        let bary = barycentric(p, a, b, c);
+        let [na, nb, nc] = m.triangles[tri].map(|i| m.normals[i as usize]);
+        let mut n = (na * bary[0] + nb * bary[1] + nc * bary[2]).normalize_or_zero();
+        if n == Vector::ZERO {
+            n = (b - a).cross(c - a).normalize_or_zero();
+        }
+        if n.dot(ray.dir) > 0.0 {
+            n = -n;
+        }
+        normal = it.pose.rotation * n;
+        color = albedo(m, tri, bary, p, it.look);
+        id = it.id;
+    }
+    if best == f32::MAX {
+        return ([0, 0, 0], f32::NAN, 0);
+    }
+    let lambert = 0.35 + 0.65 * normal.dot(LIGHT.normalize()).max(0.0);
+    let rgb = color.map(|c| (c * lambert * 255.0).round().clamp(0.0, 255.0) as u8);
+    let mut z = f64::from(best);
+    if cam.noise {
+        let cos_inc = f64::from(normal.dot(-dir.normalize()).abs());
+        if cos_inc < 0.12 || noise::unit(noise::mix(hash ^ 0xD1)) < 0.002 {
+            return (rgb, f32::NAN, id);
+        }
+        z += noise::axial_sigma(z, cos_inc) * noise::gaussian(hash);
+        z = noise::quantise(z, k.fx);
+    }
+    if !(0.4..=4.0).contains(&z) {
+        return (rgb, f32::NAN, id);
+    }
+    (rgb, z as f32, id)
+}
+
+/// Barycentric weights of `p` in triangle (a, b, c), clamped to the triangle.
+fn barycentric(p: Vector, a: Vector, b: Vector, c: Vector) -> [f32; 3] {
+    let (v0, v1, v2) = (b - a, c - a, p - a);
+    let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+    let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+    let den = d00 * d11 - d01 * d01;
+    if den.abs() < 1e-20 {
+        return [1.0, 0.0, 0.0];
+    }
+    let v = ((d11 * d20 - d01 * d21) / den).clamp(0.0, 1.0);
+    let w = ((d00 * d21 - d01 * d20) / den).clamp(0.0, 1.0 - v);
+    [1.0 - v - w, v, w]
+}
+
+/// Camera-frame coordinates of a table-frame point, as nalgebra (for tests and perception).
+pub fn to_camera(cam: &Camera, p: Vector3<f64>) -> Point3<f64> {
+    cam.isometry().inverse_transform_point(&Point3::from(p))
+}

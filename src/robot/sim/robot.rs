@@ -1,0 +1,310 @@
+//! [`SimRobot`]: the simulator behind the [`Robot`] trait, with ground truth for scoring.
+
+use std::path::Path;
+
+use nalgebra::Point2;
+use rapier3d::prelude::Vector;
+
+use super::gripper::{Gripper, MAX_OPENING};
+use super::pile::{self, PileReport};
+use super::truth::{GraspTruth, InstanceImage, ItemId, ItemState, ItemTruth, LostReason};
+use super::{ActionTimes, RobotClock, Scene, SimError, SimWorld};
+use crate::observation::Observation;
+use crate::robot::{
+    GraspCommand, GraspReport, PushCommand, PushReport, Robot, RobotError, Workspace,
+};
+
+/// Arrangement area beside the workspace (table frame): x range, y range.
+pub const ARRANGEMENT: [[f32; 2]; 2] = [[-0.33, 0.33], [-0.68, -0.33]];
+/// Height of the tool point while carrying and before descending.
+const CARRY_Z: f32 = 0.20;
+/// Gripper speeds, m/s: approach and lift; pushing (slow, as on the PR2); carrying.
+const APPROACH_SPEED: f32 = 0.15;
+const PUSH_SPEED: f32 = 0.05;
+const CARRY_SPEED: f32 = 0.35;
+
+/// The simulated robot: a settled pile, a head camera, a PR2-like gripper and a clock.
+pub struct SimRobot {
+    world: SimWorld,
+    gripper: Gripper,
+    scene: Scene,
+    times: ActionTimes,
+    clock: RobotClock,
+    pile: PileReport,
+    last_grasp: Option<GraspTruth>,
+}
+
+impl SimRobot {
+    /// Builds the scene's pile and a parked gripper.
+    pub fn new(scene: Scene) -> Result<SimRobot, SimError> {
+        let (mut world, pile) = pile::build(&scene)?;
+        let gripper = Gripper::new(&mut world);
+        Ok(SimRobot {
+            world,
+            gripper,
+            times: scene.timing,
+            scene,
+            clock: RobotClock::default(),
+            pile,
+            last_grasp: None,
+        })
+    }
+
+    /// Loads a scene file (optionally with another seed) and builds it.
+    pub fn from_file(path: impl AsRef<Path>, seed: Option<u64>) -> Result<SimRobot, SimError> {
+        let mut scene = Scene::load(path)?;
+        if let Some(s) = seed {
+            scene.seed = s;
+        }
+        SimRobot::new(scene)
+    }
+
+    /// The scene this robot was built from.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// How the pile was built.
+    pub fn pile_report(&self) -> &PileReport {
+        &self.pile
+    }
+
+    /// The physical world (read-only: for inspection and tests).
+    pub fn world(&self) -> &SimWorld {
+        &self.world
+    }
+
+    /// The physical world, mutable: for test set-ups that place items by hand.
+    pub fn world_mut(&mut self) -> &mut SimWorld {
+        &mut self.world
+    }
+
+    /// Action counts and robot time.
+    pub fn clock(&self) -> &RobotClock {
+        &self.clock
+    }
+
+    /// Ground truth of every item: position and scoring state.
+    pub fn items(&self) -> Vec<ItemTruth> {
+        self.world
+            .items
+            .iter()
+            .map(|it| {
+                let c = self.world.center(it.id);
+                ItemTruth {
+                    id: it.id,
+                    name: it.name.clone(),
+                    position: [c.x, c.y, c.z].map(f64::from),
+                    state: it.state,
+                }
+            })
+            .collect()
+    }
+
+    /// Items still in the pile.
+    pub fn items_in_pile(&self) -> Vec<ItemId> {
+        self.ids_where(|s| s == ItemState::InPile)
+    }
+
+    /// Items lost so far (Table I, vii).
+    pub fn lost_items(&self) -> Vec<ItemId> {
+        self.ids_where(|s| matches!(s, ItemState::Lost(_)))
+    }
+
+    /// What physically happened in the last grasp-and-place.
+    pub fn last_grasp(&self) -> Option<&GraspTruth> {
+        self.last_grasp.as_ref()
+    }
+
+    /// Renders a frame with its instance ids without charging robot time (for evaluation).
+    pub fn render_with_truth(&mut self) -> (Observation, InstanceImage) {
+        let (mut obs, ids) = self.world.render_with_truth();
+        obs.stamp = self.clock.elapsed;
+        (obs, ids)
+    }
+
+    fn ids_where(&self, f: impl Fn(ItemState) -> bool) -> Vec<ItemId> {
+        self.world
+            .items
+            .iter()
+            .filter(|it| f(it.state))
+            .map(|it| it.id)
+            .collect()
+    }
+
+    /// Centre of the `k`-th arrangement slot (0-based): a 6 x 2 grid, then offset rows.
+    pub fn arrangement_slot(k: usize) -> Point2<f64> {
+        let (col, row, layer) = (k % 6, (k / 6) % 2, k / 12);
+        Point2::new(
+            -0.25 + 0.1 * col as f64 + 0.05 * (layer % 2) as f64,
+            -0.43 - 0.13 * row as f64,
+        )
+    }
+
+    /// Re-classifies every item still in the pile after an action; `lifted` are the items a
+    /// grasp lifted, `grasp` its 1-based number. Returns (placed, newly lost).
+    fn update_states(
+        &mut self,
+        lifted: &[ItemId],
+        grasp: Option<u32>,
+    ) -> (Vec<ItemId>, Vec<ItemId>) {
+        let (mut placed, mut lost) = (Vec::new(), Vec::new());
+        let ws = self.world.workspace;
+        for i in 0..self.world.items.len() {
+            let id = self.world.items[i].id;
+            if self.world.items[i].state != ItemState::InPile {
+                continue;
+            }
+            let c = self.world.center(id);
+            let in_arrangement = (ARRANGEMENT[0][0]..=ARRANGEMENT[0][1]).contains(&c.x)
+                && (ARRANGEMENT[1][0]..=ARRANGEMENT[1][1]).contains(&c.y)
+                && c.z > -0.05;
+            let was_lifted = lifted.contains(&id);
+            let new_state = if c.z < -0.05 {
+                Some(ItemState::Lost(if was_lifted {
+                    LostReason::DroppedInTransit
+                } else {
+                    LostReason::FellOffTable
+                }))
+            } else if in_arrangement && was_lifted {
+                grasp.map(|g| ItemState::Arranged { grasp: g })
+            } else if !ws.contains_xy(&Point2::new(f64::from(c.x), f64::from(c.y))) {
+                Some(ItemState::Lost(if was_lifted {
+                    LostReason::DroppedInTransit
+                } else {
+                    LostReason::LeftWorkspace
+                }))
+            } else if !self.world.camera.sees(c) {
+                Some(ItemState::Lost(LostReason::OutOfView))
+            } else {
+                None
+            };
+            match new_state {
+                Some(s @ ItemState::Arranged { .. }) => {
+                    self.world.items[i].state = s;
+                    placed.push(id);
+                }
+                Some(s) => {
+                    self.world.items[i].state = s;
+                    lost.push(id);
+                }
+                None => {}
+            }
+        }
+        (placed, lost)
+    }
+
+    /// Items off the table near the gripper: what the fingers are holding up.
+    fn lifted_items(&self) -> Vec<ItemId> {
+        let tool = self.gripper.tool_point(&self.world);
+        self.world
+            .items
+            .iter()
+            .filter(|it| it.state == ItemState::InPile)
+            .map(|it| it.id)
+            .filter(|&id| {
+                let c = self.world.center(id);
+                self.world.bottom(id) > 0.02
+                    && Vector::new(c.x - tool.x, c.y - tool.y, 0.0).length() < 0.15
+            })
+            .collect()
+    }
+}
+
+impl Robot for SimRobot {
+    fn observe(&mut self) -> Result<Observation, RobotError> {
+        self.clock.observe(&self.times);
+        Ok(self.render_with_truth().0)
+    }
+
+    fn push(&mut self, command: &PushCommand) -> Result<PushReport, RobotError> {
+        command.validate(&self.world.workspace)?;
+        let d = command.direction.normalize();
+        let (s, e, h) = (
+            command.start,
+            command.end(),
+            command.height.max(0.003) as f32,
+        );
+        // The closing axis is across the push so the closed fingertips form a 2 cm pusher.
+        let yaw = (d.y.atan2(d.x) + std::f64::consts::FRAC_PI_2) as f32;
+        let above = Vector::new(s.x as f32, s.y as f32, h + 0.12);
+        let w = &mut self.world;
+        self.gripper.teleport(w, above, yaw, 0.0);
+        let mut contact =
+            self.gripper
+                .move_to(w, Vector::new(s.x as f32, s.y as f32, h), APPROACH_SPEED);
+        contact |= self
+            .gripper
+            .move_to(w, Vector::new(e.x as f32, e.y as f32, h), PUSH_SPEED);
+        contact |= self.gripper.move_to(
+            w,
+            Vector::new(e.x as f32, e.y as f32, h + 0.12),
+            APPROACH_SPEED,
+        );
+        self.gripper.park(w);
+        w.settle(1.0);
+        self.update_states(&[], None);
+        Ok(PushReport {
+            contact,
+            duration: self.clock.push(&self.times),
+        })
+    }
+
+    fn grasp_and_place(&mut self, command: &GraspCommand) -> Result<GraspReport, RobotError> {
+        command.validate(&self.world.workspace, f64::from(MAX_OPENING))?;
+        let c = command.center;
+        let (x, y, z) = (c.x as f32, c.y as f32, (c.z as f32).max(0.004));
+        let slot = SimRobot::arrangement_slot(self.clock.grasps as usize);
+        let w = &mut self.world;
+        let g = &mut self.gripper;
+        g.teleport(
+            w,
+            Vector::new(x, y, CARRY_Z),
+            command.yaw as f32,
+            command.opening as f32,
+        );
+        g.wait(w, 0.1);
+        g.move_to(w, Vector::new(x, y, z), APPROACH_SPEED);
+        g.command_opening(w, 0.0);
+        g.wait(w, 0.6);
+        g.move_to(w, Vector::new(x, y, CARRY_Z), APPROACH_SPEED * 0.7);
+        g.wait(w, 0.2);
+        let final_opening = f64::from(g.opening(w));
+        let fingers_closed_fully = g.closed_fully(w);
+        let lifted = self.lifted_items();
+        let (w, g) = (&mut self.world, &mut self.gripper);
+        let (sx, sy) = (slot.x as f32, slot.y as f32);
+        g.move_to(w, Vector::new(sx, sy, CARRY_Z), CARRY_SPEED);
+        g.move_to(w, Vector::new(sx, sy, 0.07), APPROACH_SPEED);
+        g.command_opening(w, MAX_OPENING);
+        g.wait(w, 0.4);
+        g.move_to(w, Vector::new(sx, sy, CARRY_Z), APPROACH_SPEED);
+        g.park(w);
+        w.settle(1.0);
+        let duration = self.clock.grasp(&self.times);
+        let (placed, lost) = self.update_states(&lifted, Some(self.clock.grasps));
+        self.last_grasp = Some(GraspTruth {
+            lifted,
+            placed,
+            lost,
+        });
+        Ok(GraspReport {
+            fingers_closed_fully,
+            final_opening,
+            placed_at: slot,
+            duration,
+        })
+    }
+
+    fn workspace(&self) -> Workspace {
+        self.world.workspace
+    }
+
+    fn max_opening(&self) -> f64 {
+        f64::from(MAX_OPENING)
+    }
+
+    fn elapsed(&self) -> f64 {
+        self.clock.elapsed
+    }
+}

@@ -1,0 +1,76 @@
+//! Physical grasps: a single item comes up alone, an empty grasp closes fully, two touching
+//! boxes can come up together.
+
+use std::path::Path;
+
+use nalgebra::Point3;
+use pile::robot::sim::{ItemState, Scene, SimRobot};
+use pile::robot::{GraspCommand, Robot};
+
+fn robot(items: &str, radius: f64) -> SimRobot {
+    let text = format!(
+        "seed = 3\n[pile]\nradius = {radius}\ntumble = false\nsettle = 2.0\n[camera]\nnoise = false\n{items}"
+    );
+    SimRobot::new(Scene::parse(&text, Path::new("inline.toml")).unwrap()).unwrap()
+}
+
+const BOX: &str =
+    "[[item]]\nshape = \"box\"\nsize = [0.05, 0.05, 0.05]\ncolor = [200, 0, 0]\nmass = 0.1\n";
+
+fn grasp_at(x: f64, y: f64, yaw: f64) -> GraspCommand {
+    GraspCommand {
+        center: Point3::new(x, y, 0.01),
+        yaw,
+        opening: 0.085,
+    }
+}
+
+#[test]
+fn grasp_on_isolated_item_lifts_exactly_it() {
+    let mut r = robot(BOX, 0.0);
+    let w = r.world_mut();
+    w.place(pile::robot::sim::ItemId(0), 0.05, -0.02, 0.0);
+    assert!(w.settle(2.0));
+    let report = r.grasp_and_place(&grasp_at(0.05, -0.02, 0.0)).unwrap();
+    assert!(!report.fingers_closed_fully, "{report:?}");
+    assert!((report.final_opening - 0.05).abs() < 0.01, "{report:?}");
+    let truth = r.last_grasp().unwrap().clone();
+    assert_eq!(truth.lifted.len(), 1, "{truth:?}");
+    assert_eq!(truth.placed, truth.lifted);
+    assert_eq!(r.items()[0].state, ItemState::Arranged { grasp: 1 });
+    assert!(r.items_in_pile().is_empty());
+}
+
+#[test]
+fn grasp_on_empty_table_closes_fully() {
+    let mut r = robot(BOX, 0.0);
+    let report = r.grasp_and_place(&grasp_at(0.15, 0.15, 0.4)).unwrap();
+    assert!(report.fingers_closed_fully, "{report:?}");
+    let truth = r.last_grasp().unwrap();
+    assert!(
+        truth.lifted.is_empty() && truth.placed.is_empty(),
+        "{truth:?}"
+    );
+    assert_eq!(r.items()[0].state, ItemState::InPile);
+}
+
+#[test]
+fn grasp_across_two_touching_boxes_lifts_both() {
+    let two = BOX
+        .replace("[0.05, 0.05, 0.05]", "[0.05, 0.035, 0.05]")
+        .replace("mass = 0.1", "mass = 0.08\ncount = 2");
+    let mut r = robot(&two, 0.0);
+    let ids = r.items_in_pile();
+    let w = r.world_mut();
+    w.place(ids[0], 0.0, 0.0175, 0.0);
+    w.place(ids[1], 0.0, -0.0175, 0.0);
+    assert!(w.settle(2.0));
+    // Fingers close along y, across both 3.5 cm boxes (7 cm together).
+    let report = r
+        .grasp_and_place(&grasp_at(0.0, 0.0, std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    assert!(!report.fingers_closed_fully, "{report:?}");
+    let truth = r.last_grasp().unwrap();
+    assert_eq!(truth.lifted.len(), 2, "{truth:?} {:?}", r.items());
+    assert_eq!(truth.placed.len(), 2, "{truth:?} {:?}", r.items());
+}
