@@ -65,9 +65,8 @@ pub fn build(scene: &Scene) -> Result<(SimWorld, PileReport), SimError> {
         world.add_item(name, spec, mesh, pose)?;
         world.run(p.interval);
     }
-    let t0 = world.time;
     let settled = world.settle(p.settle);
-    let _ = t0;
+    world.set_damping(super::world::ACTION_DAMPING);
     let report = PileReport {
         dropped: world.items.len(),
         skipped,

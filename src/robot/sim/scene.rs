@@ -286,7 +286,7 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
         "box" => ShapeSpec::Box {
             size: r
                 .opt_array::<3>("size", 0.005, 0.4)?
-                .ok_or_else(|| r.error("size", "missing: [x, y, z] side lengths in metres"))?,
+                .ok_or_else(|| r.missing("size", "required: [x, y, z] side lengths in metres"))?,
         },
         "cylinder" => ShapeSpec::Cylinder {
             radius: len(&mut r, "radius")?,
@@ -301,7 +301,7 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
         },
         "mesh" => {
             let Some(file) = r.opt_str("path")? else {
-                return Err(r.error("path", "missing: the OBJ file, relative to the scene"));
+                return Err(r.missing("path", "required: the OBJ file, relative to the scene"));
             };
             let scale = match r.opt_f64("scale")? {
                 Some(s) if s > 0.0 => [s; 3],
@@ -343,7 +343,7 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
     };
     let color = r.opt_color("color")?;
     if color.is_none() && !matches!(shape, ShapeSpec::Mesh { .. }) {
-        return Err(r.error("color", "missing: primitives need [r, g, b] (0-255)"));
+        return Err(r.missing("color", "required for primitives: [r, g, b] (0-255)"));
     }
     let look = Look {
         color,

@@ -43,6 +43,21 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// An error for a missing required `key`, pointing at a misspelt key if there is one.
+    pub(crate) fn missing(&self, key: &str, what: &str) -> SimError {
+        match self
+            .table
+            .keys()
+            .find(|k| k.as_str() != key && strsim::jaro_winkler(k, key) > 0.85)
+        {
+            Some(k) => self.error(
+                k,
+                format!("unknown key (did you mean `{key}`?): {key} is {what}"),
+            ),
+            None => self.error(key, format!("missing: {what}")),
+        }
+    }
+
     fn get(&mut self, key: &'static str) -> Option<&'a Value> {
         self.seen.insert(key);
         self.table.get(key)
@@ -73,7 +88,7 @@ impl<'a> Reader<'a> {
         let v = match (self.opt_f64(key)?, default) {
             (Some(v), _) => v,
             (None, Some(d)) => return Ok(d),
-            (None, None) => return Err(self.error(key, "missing (required)")),
+            (None, None) => return Err(self.missing(key, "required")),
         };
         if !(min..=max).contains(&v) {
             return Err(self.error(key, format!("{v} is out of range [{min}, {max}]")));

@@ -20,6 +20,11 @@ pub const TABLE_X: [f32; 2] = [-0.40, 0.50];
 pub const TABLE_Y: [f32; 2] = [-0.70, 0.50];
 /// Height of the floor below the table top.
 pub const FLOOR_Z: f32 = -0.75;
+/// Linear and angular damping while a pile is built: falling items lose energy quickly so
+/// that round items do not roll out of the pile (rapier has no rolling resistance).
+pub const BUILD_DAMPING: [f32; 2] = [0.5, 4.0];
+/// Damping once the pile is built, during pushes and grasps.
+pub const ACTION_DAMPING: [f32; 2] = [0.1, 1.0];
 /// Collider user data marking the gripper's bodies (items use their index + 1).
 pub const GRIPPER_TAG: u128 = 1 << 100;
 
@@ -71,11 +76,11 @@ impl SimWorld {
         physics
             .integration_parameters
             .contact_softness
-            .natural_frequency = 120.0;
+            .natural_frequency = 60.0;
         physics
             .integration_parameters
             .static_contact_softness
-            .natural_frequency = 180.0;
+            .natural_frequency = 60.0;
         let hx = (TABLE_X[1] - TABLE_X[0]) / 2.0;
         let hy = (TABLE_Y[1] - TABLE_Y[0]) / 2.0;
         let centre = Vector::new(
@@ -120,8 +125,8 @@ impl SimWorld {
             .user_data(u128::from(id.0) + 1);
         let body = RigidBodyBuilder::dynamic()
             .pose(pose)
-            .linear_damping(0.1)
-            .angular_damping(1.5)
+            .linear_damping(BUILD_DAMPING[0])
+            .angular_damping(BUILD_DAMPING[1])
             .ccd_enabled(true);
         let (body, _) = self.physics.insert(body, collider);
         self.items.push(SimItem {
@@ -221,6 +226,15 @@ impl SimWorld {
         b.set_position(pose, true);
         b.set_linvel(Vector::ZERO, true);
         b.set_angvel(Vector::ZERO, true);
+    }
+
+    /// Sets the damping of every item (see [`BUILD_DAMPING`] and [`ACTION_DAMPING`]).
+    pub fn set_damping(&mut self, [linear, angular]: [f32; 2]) {
+        for it in &self.items {
+            let b = &mut self.physics.bodies[it.body];
+            b.set_linear_damping(linear);
+            b.set_angular_damping(angular);
+        }
     }
 
     /// Wakes every item within `radius` of `point` (kinematic bodies pass through sleepers).

@@ -1,0 +1,103 @@
+//! Scene files: every shipped scene loads and builds a settled pile inside the workspace;
+//! a bad scene file gives an error naming the file, the key and the problem.
+
+use std::path::Path;
+
+use nalgebra::Point2;
+use pile::robot::Workspace;
+use pile::robot::sim::pile::build;
+use pile::robot::sim::{ItemState, Scene, SimError};
+
+fn error_of(text: &str) -> (String, String) {
+    match Scene::parse(text, Path::new("scenes/bad.toml")) {
+        Err(SimError::Scene { file, key, problem }) => {
+            assert_eq!(file, Path::new("scenes/bad.toml"));
+            (key, problem)
+        }
+        other => panic!("expected a scene error, got {other:?}"),
+    }
+}
+
+const ITEM: &str = "[[item]]\nshape = \"box\"\nsize = [0.05, 0.04, 0.03]\ncolor = [1, 2, 3]\n";
+
+#[test]
+fn bad_scenes_name_the_key_and_the_problem() {
+    let (key, problem) = error_of(ITEM);
+    assert_eq!(key, "pile", "{problem}");
+    let (key, problem) = error_of(&format!(
+        "[pile]\nradius = 0.05\n{}",
+        ITEM.replace("[0.05, 0.04, 0.03]", "[0.05, 0.04]")
+    ));
+    assert_eq!(key, "item[0].size");
+    assert!(problem.contains("3 numbers"), "{problem}");
+    let (key, problem) = error_of(&format!(
+        "[pile]\nradius = 0.05\n{ITEM}{}",
+        ITEM.replace("color", "colour")
+    ));
+    assert_eq!(key, "item[1].colour");
+    assert!(problem.contains("did you mean `color`"), "{problem}");
+    let (key, problem) = error_of(&format!("[pile]\nradius = 2.0\n{ITEM}"));
+    assert_eq!(key, "pile.radius");
+    assert!(problem.contains("out of range"), "{problem}");
+    let (key, _) = error_of(&format!("[pile]\nradius = \"wide\"\n{ITEM}"));
+    assert_eq!(key, "pile.radius");
+    let (key, problem) = error_of(&format!(
+        "[pile]\nradius = 0.05\n{}",
+        ITEM.replace("box", "cone")
+    ));
+    assert_eq!(key, "item[0].shape");
+    assert!(problem.contains("cone"), "{problem}");
+    let (key, problem) = error_of("[pile\nradius = 0.05");
+    assert_eq!(key, "(file)");
+    assert!(problem.contains("TOML"), "{problem}");
+    let err = Scene::parse(
+        &format!("sed = 3\n[pile]\nradius = 0.05\n{ITEM}"),
+        Path::new("scenes/bad.toml"),
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("scenes/bad.toml: `sed`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn missing_mesh_is_an_asset_error_unless_optional() {
+    let text = "[pile]\nradius = 0.05\n[[item]]\nshape = \"mesh\"\npath = \"nope.obj\"\n";
+    let scene = Scene::parse(text, Path::new("scenes/x.toml")).unwrap();
+    assert!(matches!(build(&scene), Err(SimError::Asset { .. })));
+    let scene = Scene::parse(
+        &format!("{text}optional = true\n{ITEM}"),
+        Path::new("scenes/x.toml"),
+    )
+    .unwrap();
+    let (_, report) = build(&scene).unwrap();
+    assert_eq!(report.skipped, vec!["nope".to_string()]);
+    assert_eq!(report.dropped, 1);
+}
+
+#[test]
+fn demo_pile_settles_at_rest_inside_the_workspace() {
+    let scene = Scene::load("scenes/demo.toml").unwrap();
+    let (world, report) = build(&scene).unwrap();
+    assert!(report.settled, "{report:?}");
+    assert!(world.at_rest());
+    assert_eq!(world.items.len(), scene.item_count());
+    let ws = Workspace::DEFAULT;
+    for it in &world.items {
+        let c = world.center(it.id);
+        assert_eq!(it.state, ItemState::InPile);
+        assert!(
+            ws.contains_xy(&Point2::new(f64::from(c.x), f64::from(c.y))),
+            "{} at {c:?}",
+            it.name
+        );
+        assert!(
+            world.bottom(it.id) > -0.002,
+            "{} sank into the table",
+            it.name
+        );
+        // A pile, not a scatter: every item within 12 cm of the drop centre.
+        assert!(c.x.hypot(c.y) < 0.12, "{} rolled away to {c:?}", it.name);
+    }
+}
