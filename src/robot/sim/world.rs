@@ -22,7 +22,7 @@ pub const TABLE_Y: [f32; 2] = [-0.70, 0.50];
 pub const FLOOR_Z: f32 = -0.75;
 /// Linear and angular damping while a pile is built: falling items lose energy quickly so
 /// that round items do not roll out of the pile (rapier has no rolling resistance).
-pub const BUILD_DAMPING: [f32; 2] = [0.5, 4.0];
+pub const BUILD_DAMPING: [f32; 2] = [0.5, 8.0];
 /// Damping once the pile is built, during pushes and grasps.
 pub const ACTION_DAMPING: [f32; 2] = [0.1, 1.0];
 /// Collider user data marking the gripper's bodies (items use their index + 1).
@@ -69,18 +69,8 @@ impl SimWorld {
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = DT;
         // Items are centimetres in size: scale rapier's tolerances (default 1 m) down.
-        physics.integration_parameters.length_unit = 0.1;
+        physics.integration_parameters.length_unit = 0.2;
         physics.integration_parameters.num_solver_iterations = 8;
-        // Stiffer contacts than rapier's defaults (30 / 60 Hz): a 10 N grip on a 100 g item
-        // must not sink the fingers millimetres deep.
-        physics
-            .integration_parameters
-            .contact_softness
-            .natural_frequency = 60.0;
-        physics
-            .integration_parameters
-            .static_contact_softness
-            .natural_frequency = 60.0;
         let hx = (TABLE_X[1] - TABLE_X[0]) / 2.0;
         let hy = (TABLE_Y[1] - TABLE_Y[0]) / 2.0;
         let centre = Vector::new(
@@ -126,8 +116,7 @@ impl SimWorld {
         let body = RigidBodyBuilder::dynamic()
             .pose(pose)
             .linear_damping(BUILD_DAMPING[0])
-            .angular_damping(BUILD_DAMPING[1])
-            .ccd_enabled(true);
+            .angular_damping(BUILD_DAMPING[1]);
         let (body, _) = self.physics.insert(body, collider);
         self.items.push(SimItem {
             id,
@@ -283,7 +272,8 @@ pub fn mesh_for(
 }
 
 /// The collision shape: exact primitives where rapier handles them well, convex hulls for
-/// cylinders (rapier issue #305: primitive cylinders sink into thin cuboids) and meshes.
+/// cylinders (rapier issue #305: primitive cylinders sink into thin cuboids), capsules and
+/// meshes.
 fn collider_for(shape: &ShapeSpec, mesh: &RenderMesh) -> ColliderBuilder {
     match shape {
         ShapeSpec::Box { size } => ColliderBuilder::cuboid(
@@ -292,14 +282,24 @@ fn collider_for(shape: &ShapeSpec, mesh: &RenderMesh) -> ColliderBuilder {
             size[2] as f32 / 2.0,
         ),
         ShapeSpec::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
-        ShapeSpec::Capsule { radius, length } => {
-            ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32)
-        }
-        ShapeSpec::Cylinder { .. } | ShapeSpec::Mesh { .. } => {
-            ColliderBuilder::convex_hull(&mesh.positions).unwrap_or_else(|| {
+        // Capsules as hulls too: a primitive capsule keeps rolling on the table at a steady
+        // 1 rad/s whatever the damping, so it never settles.
+        ShapeSpec::Capsule { .. } | ShapeSpec::Cylinder { .. } | ShapeSpec::Mesh { .. } => {
+            ColliderBuilder::convex_hull(&hull_points(&mesh.positions)).unwrap_or_else(|| {
                 // A degenerate (flat) mesh: fall back to its bounding sphere.
                 ColliderBuilder::ball(mesh.radius.max(0.005))
             })
         }
     }
+}
+
+/// The mesh vertices thinned to one per 4 mm cell: dense scans give hulls with hundreds of
+/// tiny faces, on which resting contacts rock and never sleep.
+fn hull_points(positions: &[Vector]) -> Vec<Vector> {
+    let mut seen = std::collections::BTreeSet::new();
+    positions
+        .iter()
+        .filter(|p| seen.insert((*p / 0.004).round().as_ivec3().to_array()))
+        .copied()
+        .collect()
 }
