@@ -1,1 +1,58 @@
-fn main() {}
+//! Simulator benchmarks: a 640 x 480 RGB-D render, pile settling and one push.
+//!
+//! `CARGO_TARGET_DIR=/work/target-sim cargo bench --bench sim`
+
+use std::hint::black_box;
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use nalgebra::{Point2, Vector2};
+use pile::robot::sim::pile::build;
+use pile::robot::sim::{Scene, SimRobot};
+use pile::robot::{PushCommand, Robot};
+
+fn render(c: &mut Criterion) {
+    for name in ["demo", "fig8a"] {
+        let scene = Scene::load(format!("scenes/{name}.toml")).unwrap();
+        let (mut world, _) = build(&scene).unwrap();
+        c.bench_function(&format!("render 640x480 {name}"), |b| {
+            b.iter(|| black_box(world.render_with_truth()))
+        });
+    }
+}
+
+fn settle(c: &mut Criterion) {
+    let mut group = c.benchmark_group("pile");
+    group.sample_size(10);
+    for name in ["demo", "fig8a"] {
+        let scene = Scene::load(format!("scenes/{name}.toml")).unwrap();
+        group.bench_function(format!("drop and settle {name}"), |b| {
+            b.iter(|| black_box(build(&scene).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+fn push(c: &mut Criterion) {
+    let scene = Scene::load("scenes/demo.toml").unwrap();
+    let mut group = c.benchmark_group("robot");
+    group.sample_size(10);
+    group.bench_function("one 4 cm push into demo pile", |b| {
+        b.iter_batched(
+            || SimRobot::new(scene.clone()).unwrap(),
+            |mut robot| {
+                let cmd = PushCommand {
+                    start: Point2::new(-0.12, 0.0),
+                    direction: Vector2::new(1.0, 0.0),
+                    length: 0.12,
+                    height: 0.015,
+                };
+                black_box(robot.push(&cmd).unwrap())
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
+}
+
+criterion_group!(benches, render, settle, push);
+criterion_main!(benches);

@@ -74,3 +74,16 @@ fn grasp_across_two_touching_boxes_lifts_both() {
     assert_eq!(truth.lifted.len(), 2, "{truth:?} {:?}", r.items());
     assert_eq!(truth.placed.len(), 2, "{truth:?} {:?}", r.items());
 }
+
+#[test]
+fn heavy_slippery_item_slips_out_and_the_fingers_close() {
+    let heavy = BOX.replace("mass = 0.1", "mass = 4.0\nfriction = 0.0");
+    let mut r = robot(&heavy, 0.0);
+    let w = r.world_mut();
+    w.place(pile::robot::sim::ItemId(0), 0.0, 0.05, 0.0);
+    assert!(w.settle(2.0));
+    let report = r.grasp_and_place(&grasp_at(0.0, 0.05, 0.0)).unwrap();
+    assert!(report.fingers_closed_fully, "{report:?}");
+    assert!(r.last_grasp().unwrap().lifted.is_empty());
+    assert_eq!(r.items()[0].state, ItemState::InPile);
+}

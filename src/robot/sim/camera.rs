@@ -292,3 +292,40 @@ fn barycentric(p: Vector, a: Vector, b: Vector, c: Vector) -> [f32; 3] {
 pub fn to_camera(cam: &Camera, p: Vector3<f64>) -> Point3<f64> {
     cam.isometry().inverse_transform_point(&Point3::from(p))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::Workspace;
+
+    #[test]
+    fn default_head_camera_sees_the_whole_workspace_at_a_pr2_like_angle() {
+        let cam = Camera::from_spec(&CameraSpec::default());
+        let w = Workspace::DEFAULT;
+        for (x, y) in [
+            (w.x_min, w.y_min),
+            (w.x_min, w.y_max),
+            (w.x_max, w.y_min),
+            (w.x_max, w.y_max),
+        ] {
+            assert!(
+                cam.sees(Vector::new(x as f32, y as f32, 0.0)),
+                "corner ({x}, {y})"
+            );
+        }
+        let forward = cam.pose.rotation * Vector::Z;
+        let depression = (-forward.z).asin().to_degrees();
+        assert!((45.0..=60.0).contains(&depression), "{depression}");
+        let distance = cam.pose.translation.length();
+        assert!((0.7..=1.0).contains(&distance), "{distance}");
+    }
+
+    #[test]
+    fn isometry_matches_the_glam_pose() {
+        let cam = Camera::from_spec(&CameraSpec::default());
+        let p = Vector::new(0.1, -0.2, 0.05);
+        let a = cam.pose.inverse_transform_point(p);
+        let b = to_camera(&cam, Vector3::new(0.1, -0.2, 0.05));
+        assert!((f64::from(a.x) - b.x).abs() < 1e-5 && (f64::from(a.z) - b.z).abs() < 1e-5);
+    }
+}

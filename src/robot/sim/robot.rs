@@ -194,7 +194,8 @@ impl SimRobot {
         (placed, lost)
     }
 
-    /// Items off the table near the gripper: what the fingers are holding up.
+    /// Items the gripper holds up at the top of the lift: off the table and reaching up to
+    /// the fingers (items merely resting high on the pile do not reach that far).
     fn lifted_items(&self) -> Vec<ItemId> {
         let tool = self.gripper.tool_point(&self.world);
         self.world
@@ -204,8 +205,8 @@ impl SimRobot {
             .map(|it| it.id)
             .filter(|&id| {
                 let c = self.world.center(id);
-                self.world.bottom(id) > 0.02
-                    && Vector::new(c.x - tool.x, c.y - tool.y, 0.0).length() < 0.15
+                let near = Vector::new(c.x - tool.x, c.y - tool.y, 0.0).length() < 0.15;
+                near && self.world.bottom(id) > 0.03 && self.world.top(id) > tool.z - 0.04
             })
             .collect()
     }
