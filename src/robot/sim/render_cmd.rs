@@ -123,10 +123,17 @@ pub fn write_images(
     Ok(files)
 }
 
-/// Near = warm, far = cool over the frame's valid depth range; no return = black.
+/// Near = warm, far = cool over the frame's 1st-95th depth percentiles (so the floor beyond
+/// the table does not flatten the table's gradient); no return = black.
 fn colour_map_depth(depth: &[f32]) -> Vec<u8> {
-    let valid = depth.iter().filter(|d| d.is_finite());
-    let (lo, hi) = valid.fold((f32::MAX, f32::MIN), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+    let mut valid: Vec<f32> = depth.iter().copied().filter(|d| d.is_finite()).collect();
+    valid.sort_by(f32::total_cmp);
+    let at = |q: f32| {
+        valid
+            .get(((valid.len() as f32 - 1.0) * q) as usize)
+            .copied()
+    };
+    let (lo, hi) = (at(0.01).unwrap_or(0.0), at(0.95).unwrap_or(1.0));
     let span = (hi - lo).max(1e-6);
     depth
         .iter()
@@ -134,12 +141,12 @@ fn colour_map_depth(depth: &[f32]) -> Vec<u8> {
             if !d.is_finite() {
                 return [0, 0, 0];
             }
-            let t = (d - lo) / span;
+            let t = ((d - lo) / span).clamp(0.0, 1.0);
             // A compact jet-like ramp: red (near) -> yellow -> green -> cyan -> blue (far).
             let r = (1.5 - (4.0 * t - 0.5).abs()).clamp(0.0, 1.0);
             let g = (1.5 - (4.0 * t - 2.0).abs()).clamp(0.0, 1.0);
             let b = (1.5 - (4.0 * t - 3.5).abs()).clamp(0.0, 1.0);
-            [b, g, r].map(|c| (c * 255.0) as u8)
+            [r, g, b].map(|c| (c * 255.0) as u8)
         })
         .collect()
 }
