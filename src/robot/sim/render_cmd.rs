@@ -123,7 +123,7 @@ pub fn write_images(
     Ok(files)
 }
 
-/// Near = warm, far = cool over the frame's 1st-95th depth percentiles (so the floor beyond
+/// Near = warm, far = cool over the frame's 1st-85th depth percentiles (so the floor beyond
 /// the table does not flatten the table's gradient); no return = black.
 fn colour_map_depth(depth: &[f32]) -> Vec<u8> {
     let mut valid: Vec<f32> = depth.iter().copied().filter(|d| d.is_finite()).collect();
@@ -133,7 +133,7 @@ fn colour_map_depth(depth: &[f32]) -> Vec<u8> {
             .get(((valid.len() as f32 - 1.0) * q) as usize)
             .copied()
     };
-    let (lo, hi) = (at(0.01).unwrap_or(0.0), at(0.95).unwrap_or(1.0));
+    let (lo, hi) = (at(0.01).unwrap_or(0.0), at(0.85).unwrap_or(1.0));
     let span = (hi - lo).max(1e-6);
     depth
         .iter()
