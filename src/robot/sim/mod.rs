@@ -3,6 +3,39 @@
 //! A [`Scene`] file describes the pile; [`pile::build`] drops and settles it in a
 //! [`SimWorld`]; [`SimRobot`] drives the world through the [`Robot`](crate::robot::Robot)
 //! trait and keeps the ground truth (item states, grasp outcomes) for scoring.
+//!
+//! Frames: the table frame has its origin on the table top at the workspace centre, z up;
+//! the head camera stands behind the table's -x edge. The arrangement area, where grasped
+//! items are placed in a grid, lies beside the workspace at negative y.
+//!
+//! | file | concept |
+//! |---|---|
+//! | `scene.rs`, `scene_reader.rs` | scene TOML, validated key by key |
+//! | `pile.rs` | dropping items into a disc and settling |
+//! | `world.rs` | the rapier world, table, items, collision shapes |
+//! | `assets.rs`, `mesh.rs`, `material.rs` | OBJ/MTL/texture loading, primitives, surface colour |
+//! | `camera.rs`, `noise.rs` | ray-cast RGB-D rendering, Kinect noise model |
+//! | `gripper.rs` | the PR2-like gripper bodies and motions |
+//! | `robot.rs`, `truth.rs`, `time.rs` | `SimRobot`, ground truth, robot time |
+//!
+//! ```
+//! use nalgebra::{Point2, Vector2};
+//! use pile::robot::sim::SimRobot;
+//! use pile::robot::{PushCommand, Robot};
+//!
+//! let mut robot = SimRobot::from_file("scenes/demo.toml", None)?;
+//! let frame = robot.observe()?;
+//! assert_eq!(frame.rgb.len(), 640 * 480);
+//! let push = PushCommand {
+//!     start: Point2::new(-0.12, 0.0),
+//!     direction: Vector2::new(1.0, 0.0),
+//!     length: 0.1,
+//!     height: 0.015,
+//! };
+//! robot.push(&push)?;
+//! assert_eq!(robot.items_in_pile().len() + robot.lost_items().len(), 5);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod assets;
 pub mod camera;
