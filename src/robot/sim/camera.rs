@@ -224,11 +224,17 @@ fn shade_pixel(
     }
     let mut hit_item = None;
     for it in row {
-        let (ui, vi) = (u as i64, v as i64);
+        let ui = u as i64;
         if ui < it.rect[0] || ui > it.rect[2] {
             continue;
         }
-        let _ = vi;
+        // Cheap reject against the bounding sphere before walking the BVH.
+        let oc = origin - it.pose.translation;
+        let b = oc.dot(dir);
+        let r = it.mesh.radius;
+        if b * b - dir.length_squared() * (oc.length_squared() - r * r) < 0.0 {
+            continue;
+        }
         let ray = Ray::new(it.inverse * origin, it.inverse.rotation * dir);
         if let Some(hit) = it.mesh.bvh.cast_local_ray_and_get_normal(&ray, best, true) {
             if hit.time_of_impact < best {
