@@ -87,3 +87,50 @@ fn heavy_slippery_item_slips_out_and_the_fingers_close() {
     assert!(r.last_grasp().unwrap().lifted.is_empty());
     assert_eq!(r.items()[0].state, ItemState::InPile);
 }
+
+#[test]
+fn grasping_into_the_demo_pile_stays_physical() {
+    let mut r = SimRobot::from_file("scenes/demo.toml", None).unwrap();
+    let total = r.items().len();
+    for _ in 0..3 {
+        // Grasp the highest item still in the pile, as a naive planner would.
+        let target = r
+            .items()
+            .into_iter()
+            .filter(|t| t.state == ItemState::InPile)
+            .max_by(|a, b| a.position[2].total_cmp(&b.position[2]))
+            .unwrap();
+        let p = target.position;
+        let report = r.grasp_and_place(&grasp_at(p[0], p[1], 0.0)).unwrap();
+        let truth = r.last_grasp().unwrap().clone();
+        // The finger signal and the ground truth agree on whether something was held.
+        assert_eq!(
+            report.fingers_closed_fully,
+            truth.lifted.is_empty(),
+            "{report:?} {truth:?}"
+        );
+        for t in r.items() {
+            assert!(
+                t.position[2] > -0.8 && t.position[2] < 0.5,
+                "{t:?} flew off"
+            );
+        }
+        assert_eq!(
+            r.items_in_pile().len() + r.lost_items().len() + arranged(&r),
+            total
+        );
+    }
+    assert!(
+        arranged(&r) >= 1,
+        "three grasps on the pile delivered nothing: {:?}",
+        r.items()
+    );
+    assert_eq!(r.clock().grasps, 3);
+}
+
+fn arranged(r: &SimRobot) -> usize {
+    r.items()
+        .iter()
+        .filter(|t| matches!(t.state, ItemState::Arranged { .. }))
+        .count()
+}
