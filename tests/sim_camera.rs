@@ -85,3 +85,30 @@ fn known_point_projects_to_the_pixel_the_intrinsics_give() {
     let pt = pose * k.back_project(f64::from(tu), f64::from(tv), zt);
     assert!(pt.z.abs() < 1e-3 && ids.item_at(tu, tv).is_none(), "{pt}");
 }
+
+#[test]
+fn texture_turns_with_the_item() {
+    let text = "[pile]\nradius = 0.0\ntumble = false\n[camera]\nnoise = false\n\
+                [[item]]\nshape = \"mesh\"\npath = \"../assets/robosuite/meshes/can.obj\"\n";
+    let scene = Scene::parse(text, Path::new("scenes/inline.toml")).unwrap();
+    let mut w = build(&scene).unwrap().0;
+    let shot = |w: &mut SimWorld, yaw: f32| {
+        w.place(ItemId(0), 0.0, 0.0, yaw);
+        let (obs, ids) = w.render_with_truth();
+        (obs.rgb, ids)
+    };
+    let (a, ia) = shot(&mut w, 0.0);
+    let (b, ib) = shot(&mut w, 1.5);
+    let (c, _) = shot(&mut w, 0.0);
+    assert_eq!(a, c, "same pose, same picture");
+    let both: Vec<usize> = (0..a.len())
+        .filter(|&i| ia.ids[i] != 0 && ib.ids[i] != 0)
+        .collect();
+    assert!(both.len() > 500, "{}", both.len());
+    let changed = both.iter().filter(|&&i| a[i] != b[i]).count();
+    assert!(
+        changed * 4 > both.len(),
+        "{changed} of {} pixels changed",
+        both.len()
+    );
+}
