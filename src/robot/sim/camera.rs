@@ -130,8 +130,10 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
                 .iter()
                 .filter(|it| it.rect[1] <= v as i64 && v as i64 <= it.rect[3])
                 .collect();
+            let mut candidates = Vec::with_capacity(row.len());
             for u in 0..w {
-                let px = shade_pixel(cam, &row, u, v, seed ^ noise::mix((v * w + u) as u64));
+                let hash = seed ^ noise::mix((v * w + u) as u64);
+                let px = shade_pixel(cam, &row, u, v, hash, &mut candidates);
                 rgb_row[u] = px.0;
                 depth_row[u] = px.1;
                 id_row[u] = px.2;
@@ -189,12 +191,13 @@ fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
 }
 
 /// Colour, depth and instance id of pixel (u, v).
-fn shade_pixel(
+fn shade_pixel<'a>(
     cam: &Camera,
-    row: &[&Visible<'_>],
+    row: &[&'a Visible<'a>],
     u: usize,
     v: usize,
     hash: u64,
+    candidates: &mut Vec<(f32, &'a Visible<'a>)>,
 ) -> ([u8; 3], f32, u16) {
     let k = &cam.intrinsics;
     // Ray direction with unit optical-axis component, so the hit parameter is the depth z.
@@ -222,24 +225,34 @@ fn shade_pixel(
             }
         }
     }
-    let mut hit_item = None;
+    // Candidates whose bounding sphere the ray enters, nearest entry first: once a hit is
+    // nearer than the next entry, the items behind cannot be seen and are never cast.
+    candidates.clear();
+    let dd = dir.length_squared();
     for it in row {
         let ui = u as i64;
         if ui < it.rect[0] || ui > it.rect[2] {
             continue;
         }
-        // Cheap reject against the bounding sphere before walking the BVH.
         let oc = origin - it.pose.translation;
         let b = oc.dot(dir);
         let r = it.mesh.radius;
-        if b * b - dir.length_squared() * (oc.length_squared() - r * r) < 0.0 {
-            continue;
+        let disc = b * b - dd * (oc.length_squared() - r * r);
+        if disc >= 0.0 {
+            candidates.push(((-b - disc.sqrt()) / dd, *it));
+        }
+    }
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut hit_item = None;
+    for &(entry, it) in candidates.iter() {
+        if entry >= best {
+            break;
         }
         let ray = Ray::new(it.inverse * origin, it.inverse.rotation * dir);
         if let Some(hit) = it.mesh.bvh.cast_local_ray_and_get_normal(&ray, best, true) {
             if hit.time_of_impact < best {
                 best = hit.time_of_impact;
-                hit_item = Some((*it, ray, hit.subshape as usize));
+                hit_item = Some((it, ray, hit.subshape as usize));
             }
         }
     }

@@ -21,20 +21,24 @@ pub fn unit(h: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// Two independent standard normal samples from a hash (Box-Muller).
+/// An approximately standard normal sample from a hash: the Irwin-Hall sum of four 16-bit
+/// uniforms, rescaled to unit variance (bounded at +-3.46; cheap enough for every pixel).
 pub fn gaussian(h: u64) -> f64 {
-    let u1 = unit(mix(h)).max(1e-12);
-    let u2 = unit(mix(h ^ 0x5DEE_CE66_D1CE_F00D));
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    let h = mix(h);
+    let sum: f64 = (0..4)
+        .map(|i| ((h >> (16 * i)) & 0xFFFF) as f64 / 65536.0)
+        .sum();
+    (sum - 2.0) * 3.0f64.sqrt()
 }
 
 /// Kinect v1 axial noise: sigma(z) = 1.2 mm + 1.9 mm * (z - 0.4 m)^2 for surfaces facing the
 /// camera (Nguyen, Izadi & Lovell, 3DIMPVT 2012), growing near grazing angles.
 pub fn axial_sigma(z: f64, cos_incidence: f64) -> f64 {
     let base = 0.0012 + 0.0019 * (z - 0.4).powi(2);
-    let theta = cos_incidence.clamp(0.0, 1.0).acos();
-    let grazing = (std::f64::consts::FRAC_PI_2 - theta).max(0.05);
-    base + 0.0001 * theta.powi(2) / grazing.powi(2)
+    // The published angular term theta^2 / (pi/2 - theta)^2, approximated by tan^2(theta):
+    // equal at 45 degrees, 25-40 % lower at 60-70 degrees, and no acos per pixel.
+    let c2 = (cos_incidence * cos_incidence).max(0.03);
+    base + 0.0001 * (1.0 - c2) / c2
 }
 
 /// Disparity quantisation of a structured-light sensor with 7.5 cm baseline and 1/8-pixel
