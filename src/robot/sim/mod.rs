@@ -23,7 +23,9 @@
 //! use pile::robot::sim::SimRobot;
 //! use pile::robot::{PushCommand, Robot};
 //!
-//! let mut robot = SimRobot::from_file("scenes/demo.toml", None)?;
+//! let mut sim = SimRobot::from_file("scenes/demo.toml", None)?;
+//! // The interaction loop only needs the trait.
+//! let robot: &mut dyn Robot = &mut sim;
 //! let frame = robot.observe()?;
 //! assert_eq!(frame.rgb.len(), 640 * 480);
 //! let push = PushCommand {
@@ -33,7 +35,9 @@
 //!     height: 0.015,
 //! };
 //! robot.push(&push)?;
-//! assert_eq!(robot.items_in_pile().len() + robot.lost_items().len(), 5);
+//! assert!(robot.elapsed() > 0.0);
+//! // Ground truth is on the concrete type only.
+//! assert_eq!(sim.items_in_pile().len() + sim.lost_items().len(), 5);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

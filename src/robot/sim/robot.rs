@@ -116,6 +116,13 @@ impl SimRobot {
         self.last_grasp.as_ref()
     }
 
+    /// [`Robot::observe`] plus the instance ids of the same frame (for scoring the outcome of
+    /// the next grasp against what perception saw); charges one observation.
+    pub fn observe_with_truth(&mut self) -> (Observation, InstanceImage) {
+        self.clock.observe(&self.times);
+        self.render_with_truth()
+    }
+
     /// Renders a frame with its instance ids without charging robot time (for evaluation).
     pub fn render_with_truth(&mut self) -> (Observation, InstanceImage) {
         let (mut obs, ids) = self.world.render_with_truth();
@@ -214,8 +221,7 @@ impl SimRobot {
 
 impl Robot for SimRobot {
     fn observe(&mut self) -> Result<Observation, RobotError> {
-        self.clock.observe(&self.times);
-        Ok(self.render_with_truth().0)
+        Ok(self.observe_with_truth().0)
     }
 
     fn push(&mut self, command: &PushCommand) -> Result<PushReport, RobotError> {
