@@ -136,3 +136,33 @@ fn every_shipped_scene_builds_a_settled_pile() {
     }
     assert!(problems.is_empty(), "{problems:#?}");
 }
+
+#[test]
+fn convex_decomposition_keeps_the_gap_behind_the_mug_handle() {
+    let mug = |collision: &str| {
+        let text = format!(
+            "[pile]\nradius = 0.0\ntumble = false\n[[item]]\nshape = \"mesh\"\n\
+             path = \"../assets/pybullet_data/objects/mug.obj\"\n{collision}"
+        );
+        let scene = Scene::parse(&text, Path::new("scenes/mug.toml")).unwrap();
+        let (world, _) = build(&scene).unwrap();
+        let body = &world.physics.bodies[world.items[0].body];
+        let shape = world.physics.colliders[body.colliders()[0]]
+            .shared_shape()
+            .clone();
+        // Between the cup wall (y = 4.1 cm in the file) and the handle (y >= 6.2 cm) at
+        // half height; the mesh is re-centred on its bounding box (0, 1.98, 5) cm.
+        let gap = rapier3d::prelude::Vector::new(0.0, 0.055 - 0.0198, 0.0);
+        (
+            shape.as_compound().is_some(),
+            shape.contains_local_point(gap),
+        )
+    };
+    assert_eq!(mug(""), (false, true), "the hull fills the handle's gap");
+    let vhacd = "collision = \"../assets/pybullet_data/objects/mug_col.obj\"";
+    assert_eq!(
+        mug(vhacd),
+        (true, false),
+        "the decomposition leaves it open"
+    );
+}

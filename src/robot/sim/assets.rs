@@ -14,28 +14,35 @@ use super::mesh::{RenderMesh, Surface};
 /// Caches loaded meshes and textures by path so that repeated items share them.
 #[derive(Default)]
 pub struct AssetCache {
-    meshes: HashMap<(PathBuf, [u32; 3], [i32; 3]), Arc<RenderMesh>>,
+    meshes: HashMap<(PathBuf, [u32; 3], [i32; 3], Option<PathBuf>), Arc<RenderMesh>>,
     textures: HashMap<PathBuf, Arc<Texture>>,
 }
 
 impl AssetCache {
     /// Loads (or reuses) the OBJ at `path`, scaled per axis then rotated by `rotate_deg`
-    /// (degrees about x, then y, then z), translated so its bounding box is centred at 0.
+    /// (degrees about x, then y, then z), translated so its bounding box is centred at 0;
+    /// `collision` optionally names its convex decomposition, transformed the same way.
     pub fn mesh(
         &mut self,
         path: &Path,
         scale: [f64; 3],
         rotate_deg: [f64; 3],
+        collision: Option<&Path>,
     ) -> Result<Arc<RenderMesh>, SimError> {
         let key = (
             path.to_path_buf(),
             scale.map(|s| (s as f32).to_bits()),
             rotate_deg.map(|r| (r * 1000.0) as i32),
+            collision.map(Path::to_path_buf),
         );
         if let Some(m) = self.meshes.get(&key) {
             return Ok(m.clone());
         }
-        let mesh = Arc::new(self.load_obj(path, scale, rotate_deg)?);
+        let (mut mesh, transform) = self.load_obj(path, scale, rotate_deg)?;
+        if let Some(c) = collision {
+            mesh.collision_parts = load_parts(c, &transform)?;
+        }
+        let mesh = Arc::new(mesh);
         self.meshes.insert(key, mesh.clone());
         Ok(mesh)
     }
@@ -54,7 +61,7 @@ impl AssetCache {
         path: &Path,
         scale: [f64; 3],
         rotate_deg: [f64; 3],
-    ) -> Result<RenderMesh, SimError> {
+    ) -> Result<(RenderMesh, Transform), SimError> {
         let asset_err = |problem: String| SimError::Asset {
             path: path.to_path_buf(),
             problem,
@@ -147,9 +154,56 @@ impl AssetCache {
         if normals.len() != positions.len() {
             normals.clear();
         }
-        RenderMesh::new(positions, normals, uvs, triangles, tri_surface, surfaces)
-            .map_err(asset_err)
+        let mesh = RenderMesh::new(positions, normals, uvs, triangles, tri_surface, surfaces)
+            .map_err(asset_err)?;
+        Ok((
+            mesh,
+            Transform {
+                scale: s,
+                rot,
+                centre,
+            },
+        ))
     }
+}
+
+/// The scale, rotation and re-centring applied to a mesh file's coordinates.
+struct Transform {
+    scale: Vector,
+    rot: Rotation,
+    centre: Vector,
+}
+
+/// Loads a convex decomposition: each OBJ object is one convex part.
+fn load_parts(path: &Path, t: &Transform) -> Result<Vec<Vec<Vector>>, SimError> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _) = tobj::load_obj(path, &options).map_err(|e| SimError::Asset {
+        path: path.to_path_buf(),
+        problem: e.to_string(),
+    })?;
+    let parts: Vec<Vec<Vector>> = models
+        .iter()
+        .map(|m| {
+            m.mesh
+                .positions
+                .chunks_exact(3)
+                .map(|p| t.rot * (Vector::new(p[0], p[1], p[2]) * t.scale) - t.centre)
+                .collect::<Vec<_>>()
+        })
+        .filter(|p| p.len() >= 4)
+        .collect();
+    if parts.is_empty() {
+        return Err(SimError::Asset {
+            path: path.to_path_buf(),
+            problem: "the convex decomposition has no parts".into(),
+        });
+    }
+    Ok(parts)
 }
 
 /// Resolves an MTL texture reference: as written, then next to the OBJ, then in a

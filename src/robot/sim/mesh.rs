@@ -41,6 +41,9 @@ pub struct RenderMesh {
     pub bvh: TriMesh,
     /// Radius of the bounding sphere about the local origin.
     pub radius: f32,
+    /// Convex parts of a shipped convex decomposition (VHACD), in the same local frame;
+    /// empty when the collision shape is the hull of the render mesh.
+    pub collision_parts: Vec<Vec<Vector>>,
 }
 
 impl RenderMesh {
@@ -70,6 +73,7 @@ impl RenderMesh {
             surfaces,
             bvh,
             radius,
+            collision_parts: Vec::new(),
         })
     }
 

@@ -137,6 +137,9 @@ pub enum ShapeSpec {
         rotate_deg: [f64; 3],
         /// Skip the item (instead of failing) when the file is absent, for non-vendored sets.
         optional: bool,
+        /// A convex decomposition (OBJ, one object per convex part, same coordinates as
+        /// `path`) for the collision shape instead of the render mesh's hull.
+        collision: Option<PathBuf>,
     },
 }
 
@@ -317,6 +320,7 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
                     .opt_array::<3>("rotate", -360.0, 360.0)?
                     .unwrap_or([0.0; 3]),
                 optional: r.bool_or("optional", false)?,
+                collision: r.opt_str("collision")?.map(|c| base.join(c)),
             }
         }
         other => {

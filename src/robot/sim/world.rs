@@ -262,11 +262,14 @@ pub fn mesh_for(
             scale,
             rotate_deg,
             optional,
+            collision,
         } => {
             if *optional && !path.is_file() {
                 return Ok(None);
             }
-            return cache.mesh(path, *scale, *rotate_deg).map(Some);
+            return cache
+                .mesh(path, *scale, *rotate_deg, collision.as_deref())
+                .map(Some);
         }
     })))
 }
@@ -284,6 +287,15 @@ fn collider_for(shape: &ShapeSpec, mesh: &RenderMesh) -> ColliderBuilder {
         ShapeSpec::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
         // Capsules as hulls too: a primitive capsule keeps rolling on the table at a steady
         // 1 rad/s whatever the damping, so it never settles.
+        ShapeSpec::Mesh { .. } if !mesh.collision_parts.is_empty() => {
+            let parts = mesh
+                .collision_parts
+                .iter()
+                .filter_map(|p| SharedShape::convex_hull(&hull_points(p)))
+                .map(|s| (Pose::IDENTITY, s))
+                .collect();
+            ColliderBuilder::compound(parts)
+        }
         ShapeSpec::Capsule { .. } | ShapeSpec::Cylinder { .. } | ShapeSpec::Mesh { .. } => {
             ColliderBuilder::convex_hull(&hull_points(&mesh.positions)).unwrap_or_else(|| {
                 // A degenerate (flat) mesh: fall back to its bounding sphere.
