@@ -166,3 +166,19 @@ fn convex_decomposition_keeps_the_gap_behind_the_mug_handle() {
         "the decomposition leaves it open"
     );
 }
+
+#[test]
+fn workspace_is_configurable_and_must_hold_the_drop_disc() {
+    let text = format!("[pile]\nradius = 0.05\n[workspace]\nx = [-0.2, 0.2]\nz_max = 0.2\n{ITEM}");
+    let scene = Scene::parse(&text, Path::new("scenes/ws.toml")).unwrap();
+    assert_eq!(scene.workspace.x_max, 0.2);
+    assert_eq!(scene.workspace.y_max, Workspace::DEFAULT.y_max);
+    let (key, _) = error_of(&format!(
+        "[pile]\nradius = 0.05\ncenter = [0.18, 0.0]\n[workspace]\nx = [-0.2, 0.2]\n{ITEM}"
+    ));
+    assert_eq!(key, "pile.radius");
+    let (key, _) = error_of(&format!(
+        "[pile]\nradius = 0.05\n[workspace]\nx = [0.2, -0.2]\n{ITEM}"
+    ));
+    assert_eq!(key, "workspace.x");
+}

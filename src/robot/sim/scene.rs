@@ -13,6 +13,9 @@
 //! pattern = "checker"   # plain | checker | stripes | dots | noise
 //! count = 2
 //! ```
+//! Optional tables: `[camera]` (distance, elevation, target, noise), `[timing]` (observe,
+//! push, grasp_and_place seconds) and `[workspace]` (x = [min, max], y = [min, max], z_max;
+//! on the table and clear of the arrangement area at y < -0.33 m).
 //! Every key is checked: a wrong type, a value out of range, a missing required key or an
 //! unknown key gives [`SimError::Scene`] naming the file and the key.
 
@@ -20,6 +23,7 @@ use std::path::{Path, PathBuf};
 
 use super::scene_reader::Reader;
 use super::{ActionTimes, SimError};
+use crate::robot::Workspace;
 
 /// A parsed, validated scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +40,8 @@ pub struct Scene {
     pub camera: CameraSpec,
     /// Simulated robot time per action.
     pub timing: ActionTimes,
+    /// The workspace the guard enforces (and outside of which items count as lost).
+    pub workspace: Workspace,
     /// Item kinds; each is instantiated `count` times.
     pub items: Vec<ItemSpec>,
     /// The file the scene came from (mesh paths are relative to its folder).
@@ -212,6 +218,20 @@ impl Scene {
             .map(parse_timing)
             .transpose()?
             .unwrap_or_default();
+        let workspace = r
+            .opt_table("workspace")?
+            .map(parse_workspace)
+            .transpose()?
+            .unwrap_or_default();
+        let (c, rad) = (pile.center, pile.radius);
+        if c[0] - rad < workspace.x_min
+            || c[0] + rad > workspace.x_max
+            || c[1] - rad < workspace.y_min
+            || c[1] + rad > workspace.y_max
+        {
+            let problem = format!("the drop disc leaves the workspace {workspace}");
+            return Err(r.error("pile.radius", problem));
+        }
         let base = path.parent().unwrap_or(Path::new("."));
         let items = r
             .tables("item")?
@@ -229,6 +249,7 @@ impl Scene {
             pile,
             camera,
             timing,
+            workspace,
             items,
             source: path.to_path_buf(),
         })
@@ -275,6 +296,31 @@ fn parse_timing(mut r: Reader<'_>) -> Result<ActionTimes, SimError> {
     };
     r.finish()?;
     Ok(t)
+}
+
+fn parse_workspace(mut r: Reader<'_>) -> Result<Workspace, SimError> {
+    let d = Workspace::DEFAULT;
+    let x = r
+        .opt_array::<2>("x", -0.4, 0.5)?
+        .unwrap_or([d.x_min, d.x_max]);
+    let y = r
+        .opt_array::<2>("y", -0.3, 0.5)?
+        .unwrap_or([d.y_min, d.y_max]);
+    let w = Workspace {
+        x_min: x[0],
+        x_max: x[1],
+        y_min: y[0],
+        y_max: y[1],
+        z_max: r.f64_in("z_max", Some(d.z_max), 0.05, 0.6)?,
+    };
+    if x[0] >= x[1] {
+        return Err(r.error("x", "must be [min, max] with min < max"));
+    }
+    if y[0] >= y[1] {
+        return Err(r.error("y", "must be [min, max] with min < max"));
+    }
+    r.finish()?;
+    Ok(w)
 }
 
 fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {

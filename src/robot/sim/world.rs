@@ -92,7 +92,7 @@ impl SimWorld {
             physics,
             items: Vec::new(),
             camera: Camera::from_spec(&scene.camera),
-            workspace: Workspace::DEFAULT,
+            workspace: scene.workspace,
             seed: scene.seed,
             time: 0.0,
             frame: 0,
