@@ -315,3 +315,36 @@ impl Robot for SimRobot {
         self.clock.elapsed
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn items_are_classified_after_a_grasp() {
+        let text = "[pile]\nradius = 0.0\ntumble = false\n[[item]]\nshape = \"box\"\n\
+                    size = [0.04, 0.04, 0.04]\ncolor = [9, 9, 9]\ncount = 4\n";
+        let scene = Scene::parse(text, Path::new("inline.toml")).unwrap();
+        let mut r = SimRobot::new(scene).unwrap();
+        let ids = r.items_in_pile();
+        let w = r.world_mut();
+        w.place(ids[0], 0.0, -0.5, 0.0); // delivered to the arrangement area
+        w.place(ids[1], 0.36, 0.0, 0.0); // pushed off the workspace, still on the table
+        w.place(ids[2], 0.0, -0.29, 0.0); // lifted, then dropped short of the area
+        w.place(ids[3], 0.05, 0.05, 0.0); // still in the pile
+        w.settle(1.0);
+        let (placed, lost) = r.update_states(&[ids[0], ids[2]], Some(1));
+        assert_eq!(placed, vec![ids[0]]);
+        assert_eq!(lost, vec![ids[1], ids[2]]);
+        let states: Vec<ItemState> = r.items().iter().map(|t| t.state).collect();
+        assert_eq!(
+            states,
+            [
+                ItemState::Arranged { grasp: 1 },
+                ItemState::Lost(LostReason::LeftWorkspace),
+                ItemState::Lost(LostReason::DroppedInTransit),
+                ItemState::InPile,
+            ]
+        );
+    }
+}
