@@ -11,10 +11,13 @@ use super::SimError;
 use super::material::Texture;
 use super::mesh::{RenderMesh, Surface};
 
+/// A mesh file with its scale bits, rotation in millidegrees and collision file.
+type MeshKey = (PathBuf, [u32; 3], [i32; 3], Option<PathBuf>);
+
 /// Caches loaded meshes and textures by path so that repeated items share them.
 #[derive(Default)]
 pub struct AssetCache {
-    meshes: HashMap<(PathBuf, [u32; 3], [i32; 3], Option<PathBuf>), Arc<RenderMesh>>,
+    meshes: HashMap<MeshKey, Arc<RenderMesh>>,
     textures: HashMap<PathBuf, Arc<Texture>>,
 }
 
