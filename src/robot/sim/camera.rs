@@ -29,7 +29,8 @@ pub struct Camera {
     pub noise: bool,
 }
 
-const LIGHT: Vector = Vector::new(-0.35, 0.25, 0.9);
+/// Direction towards the light (unit): above the table, a little behind the camera.
+const LIGHT: Vector = Vector::new(-0.350_878, 0.250_627, 0.902_258);
 const TABLE_RGB: [f32; 3] = [0.80, 0.76, 0.68];
 const FLOOR_RGB: [f32; 3] = [0.30, 0.30, 0.32];
 
@@ -121,6 +122,10 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
     let mut depth = vec![f32::NAN; w * h];
     let mut ids = vec![0u16; w * h];
     let seed = noise::mix(world.seed ^ noise::mix(frame));
+    // Ray directions with unit optical-axis component (so the hit parameter is the depth z),
+    // built from the camera axes in the table frame: no rotation per pixel.
+    let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
+    let column: Vec<f32> = (0..w).map(|u| ((u as f64 - k.cx) / k.fx) as f32).collect();
     rgb.par_chunks_mut(w)
         .zip(depth.par_chunks_mut(w))
         .zip(ids.par_chunks_mut(w))
@@ -131,9 +136,11 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
                 .filter(|it| it.rect[1] <= v as i64 && v as i64 <= it.rect[3])
                 .collect();
             let mut candidates = Vec::with_capacity(row.len());
+            let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
             for u in 0..w {
                 let hash = seed ^ noise::mix((v * w + u) as u64);
-                let px = shade_pixel(cam, &row, u, v, hash, &mut candidates);
+                let dir = row_dir + axes[0] * column[u];
+                let px = shade_pixel(cam, &row, u, dir, hash, &mut candidates);
                 rgb_row[u] = px.0;
                 depth_row[u] = px.1;
                 id_row[u] = px.2;
@@ -190,24 +197,17 @@ fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
     ]
 }
 
-/// Colour, depth and instance id of pixel (u, v).
+/// Colour, depth and instance id of the pixel in column `u` whose ray has direction `dir`.
 fn shade_pixel<'a>(
     cam: &Camera,
     row: &[&'a Visible<'a>],
     u: usize,
-    v: usize,
+    dir: Vector,
     hash: u64,
     candidates: &mut Vec<(f32, &'a Visible<'a>)>,
 ) -> ([u8; 3], f32, u16) {
     let k = &cam.intrinsics;
-    // Ray direction with unit optical-axis component, so the hit parameter is the depth z.
-    let dc = Vector::new(
-        ((u as f64 - k.cx) / k.fx) as f32,
-        ((v as f64 - k.cy) / k.fy) as f32,
-        1.0,
-    );
     let origin = cam.pose.translation;
-    let dir = cam.pose.rotation * dc;
     let mut best = f32::MAX;
     let mut color = [0.0f32; 3];
     let mut normal = Vector::Z;
@@ -276,12 +276,12 @@ fn shade_pixel<'a>(
     if best == f32::MAX {
         return ([0, 0, 0], f32::NAN, 0);
     }
-    let lambert = 0.35 + 0.65 * normal.dot(LIGHT.normalize()).max(0.0);
+    let lambert = 0.35 + 0.65 * normal.dot(LIGHT).max(0.0);
     let rgb = color.map(|c| (c * lambert * 255.0).round().clamp(0.0, 255.0) as u8);
     let mut z = f64::from(best);
     if cam.noise {
         let cos_inc = f64::from(normal.dot(-dir.normalize()).abs());
-        if cos_inc < 0.12 || noise::unit(noise::mix(hash ^ 0xD1)) < 0.002 {
+        if cos_inc < 0.12 || noise::unit(hash) < 0.002 {
             return (rgb, f32::NAN, id);
         }
         z += noise::axial_sigma(z, cos_inc) * noise::gaussian(hash);
