@@ -47,6 +47,9 @@ fn bad_scenes_name_the_key_and_the_problem() {
     ));
     assert_eq!(key, "item[0].shape");
     assert!(problem.contains("cone"), "{problem}");
+    let (key, problem) = error_of(&format!("[pile]\nradius = 0.05\n{ITEM}count = 100\n"));
+    assert_eq!(key, "item[0].count");
+    assert!(problem.contains("[1, 64]"), "{problem}");
     let (key, problem) = error_of("[pile\nradius = 0.05");
     assert_eq!(key, "(file)");
     assert!(problem.contains("TOML"), "{problem}");

@@ -411,14 +411,14 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
             .opt_str("name")?
             .map(str::to_string)
             .unwrap_or(default_name),
-        count: r.u64_or("count", 1)?.min(64) as u32,
+        count: r.u64_or("count", 1)?.min(u64::from(u32::MAX)) as u32,
         mass: r.f64_in("mass", Some(0.1), 0.005, 5.0)?,
         friction: r.f64_in("friction", Some(0.7), 0.0, 2.0)?,
         shape,
         look,
     };
-    if r.has("count") && item.count == 0 {
-        return Err(r.error("count", "must be at least 1"));
+    if r.has("count") && !(1..=64).contains(&item.count) {
+        return Err(r.error("count", format!("{} must be in [1, 64]", item.count)));
     }
     r.finish()?;
     Ok(item)
