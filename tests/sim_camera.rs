@@ -112,3 +112,28 @@ fn texture_turns_with_the_item() {
         both.len()
     );
 }
+
+#[test]
+fn projector_shadow_blanks_depth_beside_the_left_edges() {
+    let text = "[pile]\nradius = 0.0\ntumble = false\n\
+                [[item]]\nshape = \"box\"\nsize = [0.04, 0.04, 0.12]\ncolor = [200, 200, 200]\n";
+    let scene = Scene::parse(text, Path::new("inline.toml")).unwrap();
+    let mut w = build(&scene).unwrap().0;
+    w.place(ItemId(0), 0.0, 0.0, 0.0);
+    let (obs, ids) = w.render_with_truth();
+    let width = obs.intrinsics.width;
+    let (mut left, mut right) = (0, 0);
+    for v in 0..obs.intrinsics.height {
+        let row: Vec<u32> = (0..width)
+            .filter(|&u| ids.item_at(u, v).is_some())
+            .collect();
+        let (Some(&first), Some(&last)) = (row.first(), row.last()) else {
+            continue;
+        };
+        // Table pixels within 6 px outside the silhouette without a depth return.
+        let nan = |u: u32| u < width && obs.depth[obs.index(u, v)].is_nan();
+        left += (first.saturating_sub(6)..first).filter(|&u| nan(u)).count();
+        right += (last + 1..last + 7).filter(|&u| nan(u)).count();
+    }
+    assert!(left > 100 && left > 5 * right, "left {left}, right {right}");
+}

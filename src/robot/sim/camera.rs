@@ -29,6 +29,8 @@ pub struct Camera {
     pub noise: bool,
 }
 
+/// Distance of the Kinect's IR projector from the depth camera along the camera's x axis.
+const PROJECTOR_BASELINE: f32 = 0.075;
 /// Direction towards the light (unit): above the table, a little behind the camera.
 const LIGHT: Vector = Vector::new(-0.350_878, 0.250_627, 0.902_258);
 const TABLE_RGB: [f32; 3] = [0.80, 0.76, 0.68];
@@ -126,6 +128,7 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
     // built from the camera axes in the table frame: no rotation per pixel.
     let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
     let column: Vec<f32> = (0..w).map(|u| ((u as f64 - k.cx) / k.fx) as f32).collect();
+    let projector = axes[0] * PROJECTOR_BASELINE;
     rgb.par_chunks_mut(w)
         .zip(depth.par_chunks_mut(w))
         .zip(ids.par_chunks_mut(w))
@@ -140,7 +143,7 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
             for u in 0..w {
                 let hash = seed ^ noise::mix((v * w + u) as u64);
                 let dir = row_dir + axes[0] * column[u];
-                let px = shade_pixel(cam, &row, u, dir, hash, &mut candidates);
+                let px = shade_pixel(cam, &row, u, dir, projector, hash, &mut candidates);
                 rgb_row[u] = px.0;
                 depth_row[u] = px.1;
                 id_row[u] = px.2;
@@ -203,6 +206,7 @@ fn shade_pixel<'a>(
     row: &[&'a Visible<'a>],
     u: usize,
     dir: Vector,
+    projector_offset: Vector,
     hash: u64,
     candidates: &mut Vec<(f32, &'a Visible<'a>)>,
 ) -> ([u8; 3], f32, u16) {
@@ -281,7 +285,9 @@ fn shade_pixel<'a>(
     let mut z = f64::from(best);
     if cam.noise {
         let cos_inc = f64::from(normal.dot(-dir.normalize()).abs());
-        if cos_inc < 0.12 || noise::unit(hash) < 0.002 {
+        let hit = origin + dir * best;
+        let shadowed = || in_projector_shadow(hit, origin + projector_offset, row);
+        if cos_inc < 0.12 || noise::unit(hash) < 0.002 || shadowed() {
             return (rgb, f32::NAN, id);
         }
         z += noise::axial_sigma(z, cos_inc) * noise::gaussian(hash);
@@ -291,6 +297,27 @@ fn shade_pixel<'a>(
         return (rgb, f32::NAN, id);
     }
     (rgb, z as f32, id)
+}
+
+/// Whether an item blocks the structured-light projector's view of `hit`: the Kinect then
+/// has no depth there (the shadow beside object edges). The projector sits beside the camera
+/// along its x axis, so epipolar lines are image rows and only items in this row can occlude.
+fn in_projector_shadow(hit: Vector, projector: Vector, row: &[&Visible<'_>]) -> bool {
+    let to_projector = projector - hit;
+    let length = to_projector.length();
+    let d = to_projector / length;
+    // Start 1 mm off the surface so that a surface facing the projector does not hit itself.
+    let start = hit + d * 0.001;
+    row.iter().any(|it| {
+        let oc = start - it.pose.translation;
+        let b = oc.dot(d);
+        let r = it.mesh.radius;
+        if b > r || b * b - (oc.length_squared() - r * r) < 0.0 {
+            return false;
+        }
+        let ray = Ray::new(it.inverse * start, it.inverse.rotation * d);
+        it.mesh.bvh.cast_local_ray(&ray, length, true).is_some()
+    })
 }
 
 /// Barycentric weights of `p` in triangle (a, b, c), clamped to the triangle.
