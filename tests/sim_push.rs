@@ -9,6 +9,7 @@ use pile::robot::{PushCommand, Robot, RobotError};
 
 fn one_box() -> SimRobot {
     let text = "seed = 5\n[pile]\nradius = 0.0\ntumble = false\n[camera]\nnoise = false\n\
+                [timing]\npush = 7.5\n\
                 [[item]]\nshape = \"box\"\nsize = [0.05, 0.05, 0.04]\ncolor = [0, 0, 200]\nmass = 0.1\n";
     let mut r = SimRobot::new(Scene::parse(text, Path::new("inline.toml")).unwrap()).unwrap();
     r.world_mut().place(ItemId(0), 0.0, 0.0, 0.0);
@@ -42,7 +43,11 @@ fn three_cm_push_moves_an_isolated_box_two_to_four_cm() {
     assert!(moved.y.abs() < 0.01, "moved {moved:?}");
     assert_eq!(r.items()[0].state, ItemState::InPile);
     assert_eq!(r.clock().pushes, 1);
-    assert!(r.elapsed() > 0.0);
+    assert_eq!(
+        report.duration, 7.5,
+        "the scene's [timing] sets the robot time of a push"
+    );
+    assert_eq!(r.elapsed(), 7.5);
 }
 
 #[test]
