@@ -59,7 +59,7 @@ pub mod world;
 
 pub use camera::Camera;
 pub use error::SimError;
-pub use render_cmd::{RenderReport, render_command};
+pub use render_cmd::{RenderReport, render_command, write_images};
 pub use robot::SimRobot;
 pub use scene::Scene;
 pub use time::{ActionTimes, RobotClock};
