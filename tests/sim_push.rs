@@ -117,3 +117,24 @@ fn workspace_guard_refuses_a_push_leaving_the_workspace() {
     assert_eq!(r.clock().pushes, 0);
     assert!((xy(&r) - before).norm() < 1e-6);
 }
+
+/// Regression: a kinematic body passes through sleeping bodies unless they are woken.
+#[test]
+fn gripper_wakes_and_moves_a_sleeping_item() {
+    let mut r = one_box();
+    r.world_mut().run(3.0);
+    let body = r.world().items[0].body;
+    assert!(
+        r.world().physics.bodies[body].is_sleeping(),
+        "the set-up needs a sleeping box"
+    );
+    let before = xy(&r);
+    r.push(&PushCommand {
+        start: Point2::new(0.0, -0.07),
+        direction: Vector2::new(0.0, 1.0),
+        length: 0.06,
+        height: 0.015,
+    })
+    .unwrap();
+    assert!((xy(&r) - before).y > 0.01, "{:?} -> {:?}", before, xy(&r));
+}

@@ -185,3 +185,31 @@ fn workspace_is_configurable_and_must_hold_the_drop_disc() {
     ));
     assert_eq!(key, "workspace.x");
 }
+
+/// Regression for rapier issue #305: primitive cylinders sink through a thin cuboid table;
+/// cylinders are built as convex hulls and must rest on it, upright or lying.
+#[test]
+fn rapier_305_cylinders_rest_on_the_table() {
+    let text = "[pile]\nradius = 0.0\ntumble = false\n[[item]]\nshape = \"cylinder\"\n\
+                radius = 0.03\nheight = 0.1\ncolor = [1, 1, 1]\ncount = 2\nmass = 0.5\n";
+    let scene = Scene::parse(text, Path::new("inline.toml")).unwrap();
+    let (mut world, _) = build(&scene).unwrap();
+    let ids: Vec<_> = world.items.iter().map(|it| it.id).collect();
+    world.place(ids[0], -0.1, 0.0, 0.0);
+    world.place(ids[1], 0.1, 0.0, 0.0);
+    // Lay the second one down.
+    let body = world.items[1].body;
+    let lying = rapier3d::prelude::Pose::from_parts(
+        rapier3d::prelude::Vector::new(0.1, 0.0, 0.031),
+        rapier3d::prelude::Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+    );
+    world.physics.bodies[body].set_position(lying, true);
+    world.run(3.0);
+    for id in ids {
+        assert!(
+            world.bottom(id) > -0.001,
+            "item {id:?} sank to {}",
+            world.bottom(id)
+        );
+    }
+}
