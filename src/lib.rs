@@ -30,6 +30,7 @@ pub mod experiment;
 pub mod framework;
 pub mod observation;
 pub mod planning;
+pub mod robot;
 pub mod source;
 pub mod stdlib;
 pub mod strategies;
