@@ -42,6 +42,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Build a scene's pile in the simulator and write rgb.png, depth.png and instances.png.
+    Render {
+        /// The scene file (TOML).
+        #[arg(long)]
+        scene: PathBuf,
+        /// Seed (default: the scene's own).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory.
+        #[arg(long, default_value = "out/render")]
+        out: PathBuf,
+    },
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide {
         /// The strategy file.
@@ -75,6 +87,18 @@ fn main() -> ExitCode {
                 print!("{}", pile::builtins::listing_text());
             }
             ExitCode::SUCCESS
+        }
+        Command::Render { scene, seed, out } => {
+            match pile::robot::sim::render_command(&scene, seed, &out) {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         Command::Decide {
             file,

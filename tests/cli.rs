@@ -230,3 +230,32 @@ fn tutorial_examples_print_their_expected_output() {
     assert!(out.status.success());
     assert_eq!(stdout(&out).lines().collect::<Vec<_>>(), expected);
 }
+
+#[test]
+fn render_writes_the_three_images_and_names_a_bad_scene() {
+    let dir = std::env::temp_dir().join(format!("pile-cli-render-{}", std::process::id()));
+    let out = pile(&[
+        "render",
+        "--scene",
+        "scenes/demo.toml",
+        "--seed",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("items"), "{}", stdout(&out));
+    for name in ["rgb.png", "depth.png", "instances.png"] {
+        assert!(dir.join(name).is_file(), "{name}");
+    }
+    let bad = temp_file("bad_scene.toml", "seed = 1\n[[item]]\nshape = \"boxx\"\n");
+    let out = pile(&[
+        "render",
+        "--scene",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("bad_scene.toml"), "{}", stderr(&out));
+}
