@@ -1,0 +1,291 @@
+//! `evaluate`: the evidence a before/after pair gives about the pushed target (paper
+//! Sec. V-B/C, DESIGN section 4 steps 3-6).
+
+use nalgebra::{Isometry3, Point3};
+
+use crate::observation::Observation;
+
+use super::cloud::{Cloud, check_observation};
+use super::dense::{AfterView, DenseParams, match_fraction, subsample};
+use super::error::PerceptionError;
+use super::features::{FeatureParams, track};
+use super::matching::{MatchParams, Topology, match_target};
+use super::rigid::{RigidParams, cascaded_ransac};
+use super::shape::{ShapeParams, shape_candidates};
+use super::units::{SceneState, UnitId};
+
+/// One observation and its segmentation.
+#[derive(Debug, Clone, Copy)]
+pub struct View<'a> {
+    /// The RGB-D frame.
+    pub observation: &'a Observation,
+    /// Its spatial units.
+    pub scene: &'a SceneState,
+}
+
+/// What is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// Every valid point of the observation is one unit (measures scene or camera motion;
+    /// evaluated in the camera frame).
+    All,
+    /// One spatial unit of the before scene (evaluated in its table frame).
+    Unit(UnitId),
+}
+
+/// Which candidate generator to use (the strategy language's `perception` clause).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Module {
+    /// Harris corners, Lucas-Kanade flow and cascaded RANSAC (Sec. V-C).
+    Sparse,
+    /// Centroid and principal-axes alignment with random perturbations (Sec. VI-D).
+    Shape,
+}
+
+/// Parameters of [`evaluate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateParams {
+    /// Candidate generator.
+    pub module: Module,
+    /// Unit matching.
+    pub matching: MatchParams,
+    /// Corners and flow.
+    pub features: FeatureParams,
+    /// Cascaded RANSAC.
+    pub rigid: RigidParams,
+    /// Shape-based candidates.
+    pub shape: ShapeParams,
+    /// Dense match.
+    pub dense: DenseParams,
+    /// A target with fewer points gives no evidence.
+    pub min_target_points: usize,
+}
+
+impl Default for EvaluateParams {
+    fn default() -> Self {
+        EvaluateParams {
+            module: Module::Sparse,
+            matching: MatchParams::default(),
+            features: FeatureParams::default(),
+            rigid: RigidParams::default(),
+            shape: ShapeParams::default(),
+            dense: DenseParams::default(),
+            min_target_points: 20,
+        }
+    }
+}
+
+/// A candidate motion with its sparse and dense support.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// Maps before-points of the target to after-points (evaluation frame).
+    pub transform: Isometry3<f64>,
+    /// Supporting sparse correspondences (0 for shape-based candidates).
+    pub inliers: usize,
+    /// Dense colour-aware match fraction in [0, 1].
+    pub match_fraction: f64,
+}
+
+/// The evidence of one action on its target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evidence {
+    /// Unit matching outcome.
+    pub topology: Topology,
+    /// Candidate motions in the order they were generated.
+    pub candidates: Vec<Candidate>,
+    /// Index in `candidates` of the best (highest match fraction); `None` = no evidence.
+    pub best: Option<usize>,
+    /// Target centroid before, evaluation frame.
+    pub centroid: Option<Point3<f64>>,
+    /// Corners found in the target, and those tracked to a 3-D correspondence.
+    pub features: (usize, usize),
+    /// Median image motion of the tracked corners, pixels.
+    pub tracked_motion_px: Option<f64>,
+    /// Mean image motion of the target's points under the best transform, pixels.
+    pub image_motion_px: Option<f64>,
+}
+
+impl Evidence {
+    /// The best candidate, if any.
+    pub fn best(&self) -> Option<&Candidate> {
+        self.best.map(|i| &self.candidates[i])
+    }
+
+    /// How far the best transform moves the target's centroid (metres): the motion
+    /// magnitude that selects the likelihood model's motion class.
+    pub fn translation(&self) -> Option<f64> {
+        let (b, c) = (self.best()?, self.centroid?);
+        Some((b.transform * c - c).norm())
+    }
+
+    /// Rotation angle of the best transform in degrees.
+    pub fn rotation_deg(&self) -> Option<f64> {
+        Some(self.best()?.transform.rotation.angle().to_degrees())
+    }
+
+    fn none(topology: Topology) -> Evidence {
+        Evidence {
+            topology,
+            candidates: Vec::new(),
+            best: None,
+            centroid: None,
+            features: (0, 0),
+            tracked_motion_px: None,
+            image_motion_px: None,
+        }
+    }
+}
+
+/// Evaluates the action between `before` and `after` on `target`.
+///
+/// Returns "no evidence" (`best == None`) for a reset topology, an empty target, or when
+/// no candidate motion can be generated; errors only for inconsistent input.
+pub fn evaluate(
+    before: View<'_>,
+    after: View<'_>,
+    target: Target,
+    params: &EvaluateParams,
+) -> Result<Evidence, PerceptionError> {
+    check_observation(before.observation)?;
+    check_observation(after.observation)?;
+    let (kb, ka) = (before.observation.intrinsics, after.observation.intrinsics);
+    if (kb.width, kb.height) != (ka.width, ka.height) {
+        return Err(PerceptionError::BadObservation(format!(
+            "before is {}x{} but after is {}x{}",
+            kb.width, kb.height, ka.width, ka.height
+        )));
+    }
+    let (bo, ao) = (before.observation, after.observation);
+    // Evaluation frame, target cloud, target pixels and after mask.
+    let (topology, eval_from_before, eval_from_after, cloud, mask) = match target {
+        Target::All => {
+            let c = Cloud::from_observation(bo);
+            (
+                Topology::Scene,
+                Isometry3::identity(),
+                Isometry3::identity(),
+                c,
+                None,
+            )
+        }
+        Target::Unit(id) => {
+            let unit = before
+                .scene
+                .unit(id)
+                .ok_or(PerceptionError::NoSuchUnit(id.0))?;
+            let topo = match_target((bo, before.scene), (ao, after.scene), id, &params.matching);
+            let Some(a) = topo.after_unit() else {
+                return Ok(Evidence::none(topo));
+            };
+            let eb = before.scene.table_from_camera;
+            // A static camera without a known pose: one table frame for both frames.
+            let ea = match (bo.camera_pose, ao.camera_pose) {
+                (Some(_), Some(_)) => after.scene.table_from_camera,
+                _ => eb,
+            };
+            let mut m = vec![false; ao.depth.len()];
+            if let Some(u) = after.scene.unit(a) {
+                for &px in &u.cloud.pixels {
+                    m[px as usize] = true;
+                }
+            }
+            (topo, eb, ea, unit.cloud.clone(), Some(m))
+        }
+    };
+    let mut ev = Evidence::none(topology);
+    ev.centroid = cloud.centroid();
+    if cloud.len() < params.min_target_points.max(3) {
+        return Ok(ev);
+    }
+    let view = AfterView {
+        observation: ao,
+        eval_from_camera: eval_from_after,
+        mask: mask.as_deref(),
+    };
+    let transforms: Vec<(Isometry3<f64>, usize)> = match params.module {
+        Module::Sparse => {
+            let t = track(bo, ao, &cloud.pixels, mask.as_deref(), &params.features)?;
+            ev.features = (t.corners, t.correspondences.len());
+            ev.tracked_motion_px = t.median_motion_px;
+            let corr: Vec<_> = t
+                .correspondences
+                .iter()
+                .map(|c| super::rigid::Correspondence {
+                    before: eval_from_before * c.before,
+                    after: eval_from_after * c.after,
+                })
+                .collect();
+            cascaded_ransac(&corr, &params.rigid)
+                .into_iter()
+                .map(|c| (c.transform, c.inliers))
+                .collect()
+        }
+        Module::Shape => {
+            let after_cloud = match target {
+                Target::All => Cloud::from_observation(ao),
+                Target::Unit(_) => after
+                    .scene
+                    .unit(ev.topology.after_unit().unwrap_or(UnitId(u32::MAX)))
+                    .map(|u| Cloud::from_pixels(ao, &u.cloud.pixels, &eval_from_after))
+                    .unwrap_or_default(),
+            };
+            shape_candidates(&cloud, &after_cloud, &params.shape)
+                .into_iter()
+                .map(|t| (t, 0))
+                .collect()
+        }
+    };
+    let sample = subsample(&cloud, params.dense.max_points);
+    for (transform, inliers) in transforms {
+        let f = match_fraction(&sample, &transform, &view, &params.dense);
+        ev.candidates.push(Candidate {
+            transform,
+            inliers,
+            match_fraction: f,
+        });
+    }
+    ev.best = (0..ev.candidates.len()).max_by(|&a, &b| {
+        let (ca, cb) = (&ev.candidates[a], &ev.candidates[b]);
+        // Ties go to the earlier (better supported) candidate.
+        ca.match_fraction
+            .total_cmp(&cb.match_fraction)
+            .then(b.cmp(&a))
+    });
+    ev.image_motion_px = ev.best().and_then(|b| {
+        image_motion(
+            &sample,
+            &b.transform,
+            &eval_from_before,
+            &eval_from_after,
+            bo,
+            ao,
+        )
+    });
+    Ok(ev)
+}
+
+/// Mean pixel displacement of `points` (evaluation frame) between where the before camera
+/// saw them and where the after camera sees them moved by `t`.
+fn image_motion(
+    points: &Cloud,
+    t: &Isometry3<f64>,
+    eval_from_before: &Isometry3<f64>,
+    eval_from_after: &Isometry3<f64>,
+    bo: &Observation,
+    ao: &Observation,
+) -> Option<f64> {
+    let (cb, ca) = (eval_from_before.inverse(), eval_from_after.inverse());
+    let (mut sum, mut n) = (0.0, 0usize);
+    for p in &points.points {
+        let p = p.cast::<f64>();
+        let (Some(u0), Some(u1)) = (
+            bo.intrinsics.project(&(cb * p)),
+            ao.intrinsics.project(&(ca * (t * p))),
+        ) else {
+            continue;
+        };
+        sum += ((u1.0 - u0.0).powi(2) + (u1.1 - u0.1).powi(2)).sqrt();
+        n += 1;
+    }
+    (n > 0).then(|| sum / n as f64)
+}

@@ -1,0 +1,209 @@
+//! Likelihood of a single item (paper Sec. V-D): per motion class, histograms of the best
+//! transform's dense match fraction for single- and multiple-item targets; one push gives
+//! P(fraction | single) / P(fraction | multiple), and the ratios multiply over the pushes on
+//! one target.
+
+use std::path::Path;
+
+use super::error::PerceptionError;
+use super::evaluate::Evidence;
+
+/// Motion class of a push: how far the best transform moved the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionClass {
+    /// Translation below the model's `small_motion_max`.
+    Small,
+    /// Anything larger.
+    Large,
+}
+
+/// Match-fraction histograms of one motion class, as probabilities per bin.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ClassHistograms {
+    /// P(bin | single item).
+    pub single: Vec<f64>,
+    /// P(bin | several items).
+    pub multiple: Vec<f64>,
+}
+
+/// A likelihood model, as stored in TOML (see `models/likelihood.toml`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LikelihoodModel {
+    /// Centroid translation (metres) separating small from large motions.
+    pub small_motion_max: f64,
+    /// Bin edges over the match fraction, increasing, from 0 to 1.
+    pub edges: Vec<f64>,
+    /// Single-push ratios are clamped to `[ratio_min, ratio_max]`.
+    pub ratio_min: f64,
+    /// See `ratio_min`.
+    pub ratio_max: f64,
+    /// Histograms for small motions.
+    pub small: ClassHistograms,
+    /// Histograms for large motions.
+    pub large: ClassHistograms,
+}
+
+/// One labelled training push: motion magnitude, match fraction, single item or not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainingPush {
+    /// Translation of the best transform's centroid, metres.
+    pub translation: f64,
+    /// Best match fraction.
+    pub match_fraction: f64,
+    /// True for a single-item target.
+    pub single: bool,
+}
+
+impl LikelihoodModel {
+    /// Reads and validates a TOML model file.
+    pub fn load(path: &Path) -> Result<LikelihoodModel, PerceptionError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PerceptionError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|e| PerceptionError::bad_file(path, e.to_string()))
+    }
+
+    /// Parses and validates a TOML model.
+    pub fn from_toml(text: &str) -> Result<LikelihoodModel, PerceptionError> {
+        let m: LikelihoodModel =
+            toml::from_str(text).map_err(|e| PerceptionError::BadModel(e.to_string()))?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// The model shipped in `models/likelihood.toml`.
+    pub fn shipped() -> LikelihoodModel {
+        Self::from_toml(include_str!("../../models/likelihood.toml"))
+            .expect("the shipped likelihood model is valid (checked by a test)")
+    }
+
+    /// Serialises the model to TOML (comments are not kept).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    fn validate(&self) -> Result<(), PerceptionError> {
+        let bad = |m: &str| Err(PerceptionError::BadModel(m.into()));
+        let n = self.edges.len();
+        if n < 2 || self.edges.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less)) {
+            return bad("edges must increase and have at least two entries");
+        }
+        for (name, h) in [("small", &self.small), ("large", &self.large)] {
+            for v in [&h.single, &h.multiple] {
+                if v.len() != n - 1 || v.iter().any(|&p| !p.is_finite() || p <= 0.0) {
+                    return Err(PerceptionError::BadModel(format!(
+                        "[{name}] needs {} positive probabilities per label",
+                        n - 1
+                    )));
+                }
+            }
+        }
+        if !(self.ratio_min > 0.0 && self.ratio_min <= 1.0 && self.ratio_max >= 1.0) {
+            return bad("need 0 < ratio_min <= 1 <= ratio_max");
+        }
+        Ok(())
+    }
+
+    /// Motion class of a centroid translation.
+    pub fn class_of(&self, translation: f64) -> MotionClass {
+        if translation < self.small_motion_max {
+            MotionClass::Small
+        } else {
+            MotionClass::Large
+        }
+    }
+
+    /// Clamped single-push likelihood ratio of one (translation, match fraction).
+    pub fn ratio_of(&self, translation: f64, fraction: f64) -> f64 {
+        let h = match self.class_of(translation) {
+            MotionClass::Small => &self.small,
+            MotionClass::Large => &self.large,
+        };
+        let bins = self.edges.len() - 1;
+        let b = self.edges[1..bins]
+            .iter()
+            .take_while(|&&e| fraction >= e)
+            .count();
+        (h.single[b] / h.multiple[b]).clamp(self.ratio_min, self.ratio_max)
+    }
+
+    /// Motion class and ratio of an evaluation; `None` without evidence (a reset topology or
+    /// no candidate motion), which leaves an accumulated ratio unchanged.
+    pub fn assess(&self, ev: &Evidence) -> Option<(MotionClass, f64)> {
+        let t = ev.translation()?;
+        let f = ev.best()?.match_fraction;
+        Some((self.class_of(t), self.ratio_of(t, f)))
+    }
+
+    /// Fits histograms from labelled pushes with add-`smoothing` (Laplace) counts.
+    pub fn fit(
+        pushes: &[TrainingPush],
+        small_motion_max: f64,
+        bins: usize,
+        smoothing: f64,
+        (ratio_min, ratio_max): (f64, f64),
+    ) -> Result<LikelihoodModel, PerceptionError> {
+        let bins = bins.max(1);
+        let edges: Vec<f64> = (0..=bins).map(|k| k as f64 / bins as f64).collect();
+        let hist = |small: bool, single: bool| {
+            let mut c = vec![smoothing; bins];
+            for p in pushes {
+                if (p.translation < small_motion_max) == small && p.single == single {
+                    let b = ((p.match_fraction * bins as f64) as usize).min(bins - 1);
+                    c[b] += 1.0;
+                }
+            }
+            let total: f64 = c.iter().sum();
+            c.into_iter().map(|x| x / total).collect::<Vec<f64>>()
+        };
+        let m = LikelihoodModel {
+            small_motion_max,
+            edges,
+            ratio_min,
+            ratio_max,
+            small: ClassHistograms {
+                single: hist(true, true),
+                multiple: hist(true, false),
+            },
+            large: ClassHistograms {
+                single: hist(false, true),
+                multiple: hist(false, false),
+            },
+        };
+        m.validate()?;
+        Ok(m)
+    }
+}
+
+/// The ratio accumulated over the pushes on one target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accumulated {
+    /// Product of the single-push ratios since the last reset.
+    pub ratio: f64,
+    /// Pushes that contributed.
+    pub pushes: u32,
+}
+
+impl Default for Accumulated {
+    fn default() -> Self {
+        Accumulated {
+            ratio: 1.0,
+            pushes: 0,
+        }
+    }
+}
+
+impl Accumulated {
+    /// Multiplies in one push's ratio.
+    pub fn push(&mut self, ratio: f64) {
+        self.ratio *= ratio;
+        self.pushes += 1;
+    }
+
+    /// Starts over (new target or topology change).
+    pub fn reset(&mut self) {
+        *self = Accumulated::default();
+    }
+}

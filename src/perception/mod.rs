@@ -1,0 +1,44 @@
+//! Perception (paper Sec. IV-V): RGB-D observations to spatial units, and before/after
+//! pairs to evidence that the pushed unit moved as one rigid item.
+//!
+//! * [`segment`]: back-projection, table plane (RANSAC or known), workspace crop,
+//!   Euclidean clustering into [`SpatialUnit`]s of a [`SceneState`].
+//! * [`evaluate`]: unit matching and topology, sparse Harris + Lucas-Kanade
+//!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction,
+//!   the shape-based alternative, and the likelihood ratio of a single item.
+
+pub mod cli;
+pub mod cloud;
+pub mod cluster;
+pub mod dense;
+pub mod error;
+pub mod evaluate;
+pub mod features;
+pub mod io;
+pub mod likelihood;
+pub mod matching;
+pub mod pcd;
+pub mod plane;
+pub mod rigid;
+pub mod segment;
+pub mod shape;
+pub mod synth;
+pub mod units;
+
+pub use cloud::Cloud;
+pub use error::PerceptionError;
+pub use evaluate::{Candidate, EvaluateParams, Evidence, Module, Target, View, evaluate};
+pub use io::load_observation;
+pub use likelihood::{Accumulated, LikelihoodModel, MotionClass};
+pub use matching::Topology;
+pub use segment::{PlaneSource, SegmentParams, segment};
+pub use units::{SceneState, SpatialUnit, UnitId};
+
+/// Where the real recorded data lives: `$PILE_REAL_DATA`, else `../shared/data` relative to
+/// the crate root; `None` when neither exists.
+pub fn real_data_dir() -> Option<std::path::PathBuf> {
+    let dir = std::env::var_os("PILE_REAL_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+    dir.is_dir().then_some(dir)
+}

@@ -1,0 +1,146 @@
+//! PCD files (via pcd-rs) as observations.
+
+use std::path::Path;
+
+use pcd_rs::{DynReader, Field};
+
+use crate::observation::{Intrinsics, Observation};
+
+use super::error::PerceptionError;
+
+/// Reads a PCD file with `x y z` and optionally `rgb`/`rgba` fields.
+pub fn load_pcd(path: &Path) -> Result<Observation, PerceptionError> {
+    let bad = |m: String| PerceptionError::bad_file(path, m);
+    let reader = DynReader::open(path).map_err(|e| bad(format!("not a readable PCD: {e}")))?;
+    let meta = reader.meta().clone();
+    let names: Vec<&str> = meta.field_defs.iter().map(|f| f.name.as_str()).collect();
+    let find = |n: &str| names.iter().position(|&x| x == n);
+    let (Some(ix), Some(iy), Some(iz)) = (find("x"), find("y"), find("z")) else {
+        return Err(bad(format!("needs x y z fields, has {names:?}")));
+    };
+    let icol = find("rgba").or_else(|| find("rgb"));
+    let mut xyz = Vec::with_capacity(meta.num_points as usize);
+    let mut rgb = Vec::with_capacity(meta.num_points as usize);
+    for rec in reader {
+        let rec = rec.map_err(|e| bad(format!("corrupt point data: {e}")))?;
+        let f = |i: usize| match rec.0.get(i) {
+            Some(Field::F32(v)) => v.first().copied(),
+            Some(Field::F64(v)) => v.first().map(|&x| x as f32),
+            _ => None,
+        };
+        let (Some(x), Some(y), Some(z)) = (f(ix), f(iy), f(iz)) else {
+            return Err(bad("x y z must be F 4 or F 8".into()));
+        };
+        xyz.push([x, y, z]);
+        let packed = match icol.and_then(|i| rec.0.get(i)) {
+            Some(Field::U32(v)) => v.first().copied().unwrap_or(0),
+            Some(Field::F32(v)) => v.first().map_or(0, |c| c.to_bits()),
+            Some(Field::I32(v)) => v.first().map_or(0, |&c| c as u32),
+            _ => 0x808080,
+        };
+        rgb.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
+    }
+    if xyz.len() as u64 != meta.width * meta.height {
+        return Err(bad(format!(
+            "{} points but WIDTH x HEIGHT = {} x {}",
+            xyz.len(),
+            meta.width,
+            meta.height
+        )));
+    }
+    if meta.height > 1 {
+        organized(path, meta.width as u32, meta.height as u32, &xyz, rgb)
+    } else {
+        Ok(projected(&xyz, &rgb))
+    }
+}
+
+/// An organized cloud: pixel i is point i; intrinsics recovered from the points.
+fn organized(
+    path: &Path,
+    width: u32,
+    height: u32,
+    xyz: &[[f32; 3]],
+    rgb: Vec<[u8; 3]>,
+) -> Result<Observation, PerceptionError> {
+    // Least squares of u against x/z and of v against y/z over the valid points.
+    let (mut su, mut sv) = ([0f64; 5], [0f64; 5]);
+    let acc = |s: &mut [f64; 5], a: f64, b: f64| {
+        s[0] += 1.0;
+        s[1] += a;
+        s[2] += b;
+        s[3] += a * a;
+        s[4] += a * b;
+    };
+    for (i, p) in xyz.iter().enumerate() {
+        if p.iter().all(|c| c.is_finite()) && p[2] > 0.0 {
+            let (u, v) = ((i as u32 % width) as f64, (i as u32 / width) as f64);
+            acc(&mut su, f64::from(p[0] / p[2]), u);
+            acc(&mut sv, f64::from(p[1] / p[2]), v);
+        }
+    }
+    let fit = |s: &[f64; 5]| {
+        let den = s[0] * s[3] - s[1] * s[1];
+        let f = (s[0] * s[4] - s[1] * s[2]) / den;
+        (f, (s[2] - f * s[1]) / s[0])
+    };
+    let ((fx, cx), (fy, cy)) = (fit(&su), fit(&sv));
+    if !(su[0] >= 10.0 && fx > 0.0 && fy > 0.0 && fx.is_finite() && fy.is_finite()) {
+        return Err(PerceptionError::bad_file(
+            path,
+            "organized cloud with too few valid points to recover the camera",
+        ));
+    }
+    Ok(Observation {
+        intrinsics: Intrinsics {
+            width,
+            height,
+            fx,
+            fy,
+            cx,
+            cy,
+        },
+        rgb,
+        depth: xyz
+            .iter()
+            .map(|p| {
+                if p[2].is_finite() && p[2] > 0.0 {
+                    p[2]
+                } else {
+                    f32::NAN
+                }
+            })
+            .collect(),
+        camera_pose: None,
+        stamp: 0.0,
+    })
+}
+
+/// An unorganized cloud, z-buffered into a Kinect v1 image.
+fn projected(xyz: &[[f32; 3]], rgb: &[[u8; 3]]) -> Observation {
+    let k = Intrinsics::KINECT_V1;
+    let n = (k.width * k.height) as usize;
+    let mut obs = Observation {
+        intrinsics: k,
+        rgb: vec![[0; 3]; n],
+        depth: vec![f32::NAN; n],
+        camera_pose: None,
+        stamp: 0.0,
+    };
+    for (p, c) in xyz.iter().zip(rgb) {
+        let q = nalgebra::Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+        let Some((u, v)) = k.project(&q) else {
+            continue;
+        };
+        let (u, v) = (u.round(), v.round());
+        if u < 0.0 || v < 0.0 || u >= f64::from(k.width) || v >= f64::from(k.height) {
+            continue;
+        }
+        let i = obs.index(u as u32, v as u32);
+        if obs.depth[i].is_nan() || obs.depth[i] > p[2] {
+            obs.depth[i] = p[2];
+            obs.rgb[i] = *c;
+        }
+    }
+    obs
+}

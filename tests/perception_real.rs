@@ -1,0 +1,203 @@
+//! Perception on real recorded sensor data (../shared/data or $PILE_REAL_DATA); each test
+//! skips with a message when the data is absent.
+
+mod common;
+
+use pile::perception::{
+    EvaluateParams, SceneState, SegmentParams, Target, Topology, View, evaluate, load_observation,
+    segment,
+};
+
+const MILK: &str = "pcl/milk_cartoon_all_small_clorox.pcd";
+const MUG: &str = "pcl/table_scene_mug_stereo_textured.pcd";
+const GRAB0: &str = "pcl/grabber_sequences/frame_20121214T142255.814212.xml";
+const GRAB1: &str = "pcl/grabber_sequences/frame_20121214T142256.068683.xml";
+
+fn valid(obs: &pile::observation::Observation) -> usize {
+    obs.depth.iter().filter(|d| d.is_finite()).count()
+}
+
+#[test]
+fn compressed_pcd_files_load_with_every_valid_point() {
+    let Some(dir) = common::real_data("compressed_pcd_files_load") else {
+        return;
+    };
+    let milk = load_observation(&dir.join(MILK)).unwrap();
+    assert_eq!(valid(&milk), 241_407);
+    // Organized Kinect cloud: the recovered camera is the Kinect's.
+    assert!(
+        (milk.intrinsics.fx - 525.0).abs() < 0.5,
+        "{:?}",
+        milk.intrinsics
+    );
+    assert!((milk.intrinsics.cx - 319.5).abs() < 0.5);
+    let mug = load_observation(&dir.join(MUG)).unwrap();
+    assert_eq!(valid(&mug), 209_280);
+    assert_eq!((mug.intrinsics.width, mug.intrinsics.height), (640, 480));
+}
+
+#[test]
+fn milk_scene_has_three_object_units() {
+    let Some(dir) = common::real_data("milk_scene_has_three_object_units") else {
+        return;
+    };
+    let obs = load_observation(&dir.join(MILK)).unwrap();
+    let scene = segment(&obs, &SegmentParams::default()).unwrap();
+    let big: Vec<usize> = scene
+        .units
+        .iter()
+        .map(|u| u.point_count())
+        .filter(|&n| n >= 10_000)
+        .collect();
+    assert_eq!(big.len(), 3, "units: {:?}", sizes(&scene));
+    assert!(big.iter().all(|&n| n <= 14_000), "{big:?}");
+    for u in scene.units.iter().filter(|u| u.point_count() >= 10_000) {
+        // Bottles and a carton: 20-30 cm tall, standing on the floor.
+        assert!(u.height > 0.18 && u.height < 0.32, "height {}", u.height);
+        assert!(u.footprint_area > 0.002 && u.footprint_area < 0.03);
+    }
+}
+
+#[test]
+fn mug_scene_finds_the_mug_on_the_table_not_the_wall() {
+    let Some(dir) = common::real_data("mug_scene_finds_the_mug") else {
+        return;
+    };
+    let obs = load_observation(&dir.join(MUG)).unwrap();
+    let scene = segment(&obs, &SegmentParams::default()).unwrap();
+    let big: Vec<_> = scene
+        .units
+        .iter()
+        .filter(|u| u.point_count() >= 2_000)
+        .collect();
+    assert_eq!(big.len(), 1, "units: {:?}", sizes(&scene));
+    let mug = big[0];
+    assert!(
+        mug.height > 0.07 && mug.height < 0.15,
+        "mug height {}",
+        mug.height
+    );
+    assert!(
+        mug.footprint_area < 0.02,
+        "mug footprint {}",
+        mug.footprint_area
+    );
+    // The wall is seen beyond the table edge, below the table plane (> 50k points): a
+    // plane fit that took it for the table would put the mug far above or below it.
+    let pose = scene.table_from_camera.cast::<f32>();
+    let wall = pile::perception::Cloud::from_observation(&obs)
+        .points
+        .iter()
+        .filter(|p| (pose * *p).z < -0.15)
+        .count();
+    assert!(wall > 50_000, "{wall} wall points");
+    // The mug stands on the plane: its lowest points are near height 0.
+    let low = mug
+        .cloud
+        .points
+        .iter()
+        .map(|p| p.z)
+        .fold(f32::INFINITY, f32::min);
+    assert!((0.0..0.02).contains(&low), "mug bottom at {low}");
+}
+
+fn sizes(s: &SceneState) -> Vec<usize> {
+    s.units.iter().map(|u| u.point_count()).collect()
+}
+
+/// Evaluates `all` between two observations (no table needed).
+fn compare_all(a: &str, b: &str) -> Option<pile::perception::Evidence> {
+    let dir = common::real_data("grabber pair")?;
+    let (oa, ob) = (
+        load_observation(&dir.join(a)).unwrap(),
+        load_observation(&dir.join(b)).unwrap(),
+    );
+    let empty = |o: &pile::observation::Observation| segment(o, &SegmentParams::default()).unwrap();
+    let (sa, sb) = (empty(&oa), empty(&ob));
+    Some(
+        evaluate(
+            View {
+                observation: &oa,
+                scene: &sa,
+            },
+            View {
+                observation: &ob,
+                scene: &sb,
+            },
+            Target::All,
+            &EvaluateParams::default(),
+        )
+        .unwrap(),
+    )
+}
+
+#[test]
+fn grabber_pair_is_one_rigid_camera_motion() {
+    let Some(ev) = compare_all(GRAB0, GRAB1) else {
+        return;
+    };
+    assert_eq!(ev.topology, Topology::Scene);
+    let best = ev.best().expect("evidence");
+    let (motion, tracked) = (ev.image_motion_px.unwrap(), ev.tracked_motion_px.unwrap());
+    eprintln!("{ev:#?}");
+    // The data README says about 9 px; we measure 6.6 px from the transform and the tracks.
+    assert!((5.0..12.0).contains(&motion), "image motion {motion} px");
+    assert!(
+        (motion - tracked).abs() < 1.5,
+        "transform {motion} px, tracks {tracked} px"
+    );
+    assert!(best.match_fraction > 0.9, "match {}", best.match_fraction);
+    assert!(
+        best.inliers as f64 > 0.7 * ev.features.1 as f64,
+        "{} of {}",
+        best.inliers,
+        ev.features.1
+    );
+    // The motion matters: leaving the points where they were matches clearly fewer.
+    let still = identity_fraction(GRAB0, GRAB1).unwrap();
+    assert!(
+        best.match_fraction > still + 0.1,
+        "best {} identity {still}",
+        best.match_fraction
+    );
+}
+
+/// The dense match fraction of `all` with no motion at all.
+fn identity_fraction(a: &str, b: &str) -> Option<f64> {
+    use pile::perception::dense::{AfterView, DenseParams, match_fraction, subsample};
+    let dir = common::real_data("grabber pair")?;
+    let (oa, ob) = (
+        load_observation(&dir.join(a)).unwrap(),
+        load_observation(&dir.join(b)).unwrap(),
+    );
+    let p = DenseParams::default();
+    let cloud = subsample(
+        &pile::perception::Cloud::from_observation(&oa),
+        p.max_points,
+    );
+    let view = AfterView {
+        observation: &ob,
+        eval_from_camera: nalgebra::Isometry3::identity(),
+        mask: None,
+    };
+    Some(match_fraction(
+        &cloud,
+        &nalgebra::Isometry3::identity(),
+        &view,
+        &p,
+    ))
+}
+
+#[test]
+fn unrelated_scenes_are_not_one_rigid_motion() {
+    let Some(ev) = compare_all(GRAB0, MILK) else {
+        return;
+    };
+    let same = compare_all(GRAB0, GRAB1).unwrap();
+    let f = ev.best().map_or(0.0, |b| b.match_fraction);
+    eprintln!(
+        "unrelated: {f} vs related {}",
+        same.best().unwrap().match_fraction
+    );
+    assert!(f < 0.3, "match {f}");
+}

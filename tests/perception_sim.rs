@@ -1,0 +1,194 @@
+//! Perception on rendered pushes (tests/common's ray-cast boxes; the real simulator is not
+//! in this branch yet): a single item moves rigidly, two items shift against each other,
+//! a pile splits, a textureless item needs the shape-based module.
+
+mod common;
+
+use common::{Item, render};
+use pile::observation::Observation;
+use pile::perception::{
+    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
+    UnitId, View, evaluate, segment,
+};
+
+fn scene(obs: &Observation) -> SceneState {
+    segment(obs, &SegmentParams::default()).unwrap()
+}
+
+/// The unit whose centroid is nearest (x, y) on the table.
+fn unit_at(s: &SceneState, x: f64, y: f64) -> UnitId {
+    s.units
+        .iter()
+        .min_by(|a, b| {
+            let d = |u: &pile::perception::SpatialUnit| (u.centroid.x - x).hypot(u.centroid.y - y);
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap()
+        .id
+}
+
+fn push(before: &[Item], after: &[Item], at: (f64, f64), module: Module) -> Evidence {
+    let (ob, oa) = (render(before), render(after));
+    let (sb, sa) = (scene(&ob), scene(&oa));
+    let params = EvaluateParams {
+        module,
+        ..EvaluateParams::default()
+    };
+    let ev = evaluate(
+        View {
+            observation: &ob,
+            scene: &sb,
+        },
+        View {
+            observation: &oa,
+            scene: &sa,
+        },
+        Target::Unit(unit_at(&sb, at.0, at.1)),
+        &params,
+    )
+    .unwrap();
+    eprintln!(
+        "{}: best {:?} shift {:?}",
+        ev.topology.name(),
+        ev.best().map(|b| b.match_fraction),
+        ev.translation()
+    );
+    ev
+}
+
+fn other() -> Item {
+    Item::textured(0.2, 0.35, [0.07, 0.07, 0.05], 9)
+}
+
+#[test]
+fn rendered_scene_segments_into_its_items() {
+    let s = scene(&render(&[
+        Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1),
+        other(),
+    ]));
+    assert_eq!(
+        s.units.len(),
+        2,
+        "{:?}",
+        s.units.iter().map(|u| u.point_count()).collect::<Vec<_>>()
+    );
+    let u = &s.units[unit_at(&s, 0.0, 0.2).0 as usize];
+    assert!((u.height - 0.06).abs() < 0.006, "height {}", u.height);
+    // Partial view (no back faces), but the footprint is close to 10 x 6 cm.
+    assert!(
+        u.footprint_area > 0.004 && u.footprint_area < 0.0075,
+        "area {}",
+        u.footprint_area
+    );
+}
+
+#[test]
+fn pushed_single_item_matches_well_with_a_ratio_above_one() {
+    let a = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
+    let ev = push(
+        &[a, other()],
+        &[a.pushed(0.025, 0.01, 0.08), other()],
+        (0.0, 0.2),
+        Module::Sparse,
+    );
+    assert!(
+        matches!(ev.topology, Topology::Matched { .. }),
+        "{:?}",
+        ev.topology
+    );
+    let best = ev.best().expect("evidence");
+    assert!(best.match_fraction > 0.75, "match {}", best.match_fraction);
+    let t = ev.translation().unwrap();
+    assert!((t - 0.0269).abs() < 0.006, "translation {t}");
+    let (_, ratio) = LikelihoodModel::shipped().assess(&ev).unwrap();
+    assert!(ratio > 1.0, "ratio {ratio}");
+}
+
+#[test]
+fn two_items_shifting_against_each_other_match_worse_with_a_ratio_below_one() {
+    let a = Item::textured(-0.045, 0.2, [0.08, 0.07, 0.06], 1);
+    let b = Item::textured(0.04, 0.2, [0.08, 0.07, 0.05], 2); // 5 mm gap: one unit
+    let before = [a, b, other()];
+    let after = [
+        a.pushed(0.03, 0.0, 0.0),
+        b.pushed(0.012, 0.012, -0.2),
+        other(),
+    ];
+    let sb = scene(&render(&before));
+    assert_eq!(sb.units.len(), 2, "the pair is one unit");
+    let ev = push(&before, &after, (0.0, 0.2), Module::Sparse);
+    assert!(
+        matches!(ev.topology, Topology::Matched { .. }),
+        "{:?}",
+        ev.topology
+    );
+    let f = ev.best().expect("evidence").match_fraction;
+    assert!(f < 0.7, "match {f}");
+    let (_, ratio) = LikelihoodModel::shipped().assess(&ev).unwrap();
+    assert!(ratio < 1.0, "ratio {ratio} at match {f}");
+}
+
+#[test]
+fn a_split_is_a_topology_change() {
+    let a = Item::textured(-0.045, 0.2, [0.08, 0.07, 0.06], 1);
+    let b = Item::textured(0.04, 0.2, [0.08, 0.07, 0.05], 2);
+    let ev = push(
+        &[a, b, other()],
+        &[a, b.pushed(0.05, -0.01, 0.1), other()],
+        (0.0, 0.2),
+        Module::Sparse,
+    );
+    assert!(
+        matches!(ev.topology, Topology::Split { .. }),
+        "{:?}",
+        ev.topology
+    );
+    assert!(ev.topology.is_reset() && ev.best().is_none());
+    assert_eq!(LikelihoodModel::shipped().assess(&ev), None);
+}
+
+#[test]
+fn a_textureless_item_gets_evidence_from_the_shape_module() {
+    let plain = Item {
+        texture: None,
+        ..Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 0)
+    };
+    let before = [plain, other()];
+    let after = [plain.pushed(0.02, 0.015, 0.05), other()];
+    let shape = push(&before, &after, (0.0, 0.2), Module::Shape);
+    assert!(
+        matches!(shape.topology, Topology::Matched { .. }),
+        "{:?}",
+        shape.topology
+    );
+    let best = shape.best().expect("shape evidence");
+    assert!(
+        best.match_fraction > 0.6,
+        "shape match {}",
+        best.match_fraction
+    );
+    let t = shape.translation().unwrap();
+    assert!((t - 0.025).abs() < 0.01, "translation {t}");
+    // The sparse module finds next to nothing on a uniform item.
+    let sparse = push(&before, &after, (0.0, 0.2), Module::Sparse);
+    let sparse_f = sparse.best().map_or(0.0, |b| b.match_fraction);
+    assert!(
+        best.match_fraction > sparse_f,
+        "shape {} sparse {sparse_f}",
+        best.match_fraction
+    );
+}
+
+#[test]
+fn evaluation_is_deterministic() {
+    let a = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
+    let run = || {
+        push(
+            &[a, other()],
+            &[a.pushed(0.02, 0.0, 0.05), other()],
+            (0.0, 0.2),
+            Module::Sparse,
+        )
+    };
+    assert_eq!(run(), run());
+}
