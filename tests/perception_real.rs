@@ -50,6 +50,8 @@ fn milk_scene_has_three_object_units() {
         .filter(|&n| n >= 10_000)
         .collect();
     assert_eq!(big.len(), 3, "units: {:?}", sizes(&scene));
+    // Seeded: the same input gives the same scene.
+    assert_eq!(scene, segment(&obs, &SegmentParams::default()).unwrap());
     assert!(big.iter().all(|&n| n <= 14_000), "{big:?}");
     for u in scene.units.iter().filter(|u| u.point_count() >= 10_000) {
         // Bottles and a carton: 20-30 cm tall, standing on the floor.
@@ -200,4 +202,68 @@ fn unrelated_scenes_are_not_one_rigid_motion() {
         same.best().unwrap().match_fraction
     );
     assert!(f < 0.3, "match {f}");
+}
+
+#[test]
+fn grid_clustering_equals_kdtree_region_growing_on_the_milk_cloud() {
+    use pile::perception::cluster::{ClusterParams, euclidean_clusters, euclidean_clusters_kdtree};
+    let Some(dir) = common::real_data("grid_clustering_equals_kdtree") else {
+        return;
+    };
+    let obs = load_observation(&dir.join(MILK)).unwrap();
+    let scene = segment(&obs, &SegmentParams::default()).unwrap();
+    let pose = scene.table_from_camera.cast::<f32>();
+    let above: Vec<_> = pile::perception::Cloud::from_observation(&obs)
+        .points
+        .iter()
+        .map(|p| pose * p)
+        .filter(|p| p.z > 0.01)
+        .collect();
+    for tolerance in [0.005, 0.02] {
+        let p = ClusterParams {
+            tolerance,
+            min_points: 50,
+            ..ClusterParams::default()
+        };
+        let grid = euclidean_clusters(&above, &p);
+        assert!(!grid.is_empty());
+        assert_eq!(
+            grid,
+            euclidean_clusters_kdtree(&above, &p),
+            "tolerance {tolerance}"
+        );
+    }
+}
+
+#[test]
+fn cli_functions_report_units_and_camera_motion() {
+    use pile::perception::cli::{compare, parse_target, perceive};
+    let Some(dir) = common::real_data("cli_functions") else {
+        return;
+    };
+    let out = std::env::temp_dir().join(format!("pile-overlay-{}.png", std::process::id()));
+    let json: serde_json::Value =
+        serde_json::from_str(&perceive(&dir.join(MUG), true, Some(&out)).unwrap()).unwrap();
+    let units = json["units"].as_array().unwrap();
+    assert!(units.iter().any(|u| u["points"].as_u64().unwrap() > 10_000));
+    for key in ["id", "points", "centroid", "footprint_area", "height"] {
+        assert!(units[0].get(key).is_some(), "missing {key}");
+    }
+    let overlay = image::open(&out).unwrap();
+    assert_eq!((overlay.width(), overlay.height()), (640, 480));
+    std::fs::remove_file(&out).unwrap();
+    let all = parse_target("all").unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&compare(&dir.join(GRAB0), &dir.join(GRAB1), all, true).unwrap())
+            .unwrap();
+    assert_eq!(json["topology"], "scene");
+    assert!(json["best"]["match_fraction"].as_f64().unwrap() > 0.9);
+    assert!(!json["transforms"].as_array().unwrap().is_empty());
+    assert!(json["likelihood_ratio"].as_f64().is_some());
+    let text = compare(&dir.join(GRAB0), &dir.join(GRAB1), all, false).unwrap();
+    assert!(
+        text.contains("<- best") && text.contains("likelihood ratio"),
+        "{text}"
+    );
+    assert!(parse_target("seven").is_err());
 }

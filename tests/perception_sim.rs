@@ -1,10 +1,10 @@
-//! Perception on rendered pushes (tests/common's ray-cast boxes; the real simulator is not
-//! in this branch yet): a single item moves rigidly, two items shift against each other,
+//! Perception on rendered pushes (tests/common's ray-cast boxes with Kinect-like depth noise;
+//! the real simulator is not in this branch yet): a single item moves rigidly, two items shift against each other,
 //! a pile splits, a textureless item needs the shape-based module.
 
 mod common;
 
-use common::{Item, render};
+use common::{Item, render, with_noise};
 use pile::observation::Observation;
 use pile::perception::{
     EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
@@ -28,7 +28,7 @@ fn unit_at(s: &SceneState, x: f64, y: f64) -> UnitId {
 }
 
 fn push(before: &[Item], after: &[Item], at: (f64, f64), module: Module) -> Evidence {
-    let (ob, oa) = (render(before), render(after));
+    let (ob, oa) = (with_noise(render(before), 1), with_noise(render(after), 2));
     let (sb, sa) = (scene(&ob), scene(&oa));
     let params = EvaluateParams {
         module,

@@ -188,3 +188,19 @@ pub fn render(items: &[Item]) -> Observation {
         stamp: 0.0,
     }
 }
+
+/// Kinect-like depth noise: Gaussian, sigma = 1.5 mm x z^2 (z in metres), seeded.
+pub fn with_noise(mut obs: Observation, seed: u64) -> Observation {
+    for (i, z) in obs.depth.iter_mut().enumerate() {
+        if z.is_finite() {
+            let h = hash(seed ^ hash(i as u64));
+            let (u1, u2) = (
+                ((h >> 11) as f64 + 1.0) / (1u64 << 53) as f64,
+                (h & 0x7ff) as f64 / 2048.0,
+            );
+            let g = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            *z += (0.0015 * f64::from(*z).powi(2) * g) as f32;
+        }
+    }
+    obs
+}
