@@ -87,7 +87,12 @@ impl LikelihoodModel {
     fn validate(&self) -> Result<(), PerceptionError> {
         let bad = |m: &str| Err(PerceptionError::BadModel(m.into()));
         let n = self.edges.len();
-        if n < 2 || self.edges.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less)) {
+        if n < 2
+            || self
+                .edges
+                .windows(2)
+                .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
+        {
             return bad("edges must increase and have at least two entries");
         }
         for (name, h) in [("small", &self.small), ("large", &self.large)] {
