@@ -31,7 +31,7 @@ fn sim_pair() -> (Observation, Observation) {
         common::Item::textured(0.15, 0.35, [0.06, 0.06, 0.04], 4),
     ];
     let mut pushed = items;
-    pushed[0] = items[0].pushed(0.02, 0.01, 0.1);
+    pushed[0] = items[0].pushed(-0.02, 0.01, 0.1); // away from its neighbour
     (common::render(&items), common::render(&pushed))
 }
 
@@ -63,6 +63,8 @@ fn bench_stages(c: &mut Criterion) {
     let cloud = Cloud::from_observation(&obs);
     let plane = SegmentParams::default().plane;
     let (p, _) = fit_plane(&cloud.points, &plane).unwrap();
+    let step = cloud.len().div_ceil(SegmentParams::default().fit_points);
+    let subset: Vec<_> = cloud.points.iter().step_by(step).copied().collect();
     let rest: Vec<_> = cloud
         .points
         .iter()
@@ -71,8 +73,12 @@ fn bench_stages(c: &mut Criterion) {
         .collect();
     let cp = ClusterParams::default();
     let mut g = c.benchmark_group("stages_milk");
-    g.bench_function("plane_ransac", |b| {
+    g.bench_function("back_project", |b| b.iter(|| Cloud::from_observation(&obs)));
+    g.bench_function("plane_ransac_all_points", |b| {
         b.iter(|| fit_plane(&cloud.points, &plane).unwrap())
+    });
+    g.bench_function("plane_ransac_as_in_segment", |b| {
+        b.iter(|| fit_plane(&subset, &plane).unwrap())
     });
     g.bench_function("cluster_grid_all_nonplane", |b| {
         b.iter(|| euclidean_clusters(&rest, &cp))
@@ -106,7 +112,25 @@ fn bench_evaluate(c: &mut Criterion) {
         segment(&before, &seg).unwrap(),
         segment(&after, &seg).unwrap(),
     );
-    let target = Target::Unit(sb.units[0].id);
+    // The pushed item is items[0], the one nearest (-0.12, 0.25) on the table.
+    let id = sb
+        .units
+        .iter()
+        .min_by(|a, b| {
+            let d = |u: &pile::perception::SpatialUnit| {
+                (u.centroid.x + 0.12).hypot(u.centroid.y - 0.25)
+            };
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap()
+        .id;
+    let target = Target::Unit(id);
+    let ev = evaluate(view(&before, &sb), view(&after, &sa), target, &params).unwrap();
+    eprintln!(
+        "sim push: {} best {:?}",
+        ev.topology.name(),
+        ev.best().map(|b| b.match_fraction)
+    );
     g.bench_function("sim_push_unit", |bn| {
         bn.iter(|| evaluate(view(&before, &sb), view(&after, &sa), target, &params).unwrap())
     });

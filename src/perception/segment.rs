@@ -44,6 +44,8 @@ pub struct SegmentParams {
     /// A cluster whose footprint is longer than this (metres) is scene structure, such as
     /// the foot of a wall, not a pile.
     pub max_unit_extent: f64,
+    /// The plane is fitted on at most this many evenly strided points.
+    pub fit_points: usize,
 }
 
 impl Default for SegmentParams {
@@ -61,6 +63,7 @@ impl Default for SegmentParams {
             max_range: 3.0,
             workspace: None,
             max_unit_extent: 0.6,
+            fit_points: 40_000,
         }
     }
 }
@@ -73,12 +76,16 @@ impl Default for SegmentParams {
 pub fn segment(obs: &Observation, params: &SegmentParams) -> Result<SceneState, PerceptionError> {
     check_observation(obs)?;
     let camera = Cloud::from_observation(obs);
-    let (plane, table_from_camera) = table(obs, &camera, params)?;
+    // The plane is fitted and refined on an evenly strided subset: the inlier test itself
+    // is the height crop below, so nothing needs every point's plane distance.
+    let step = camera.len().div_ceil(params.fit_points.max(1)).max(1);
+    let subset: Vec<Point3<f32>> = camera.points.iter().step_by(step).copied().collect();
+    let (plane, table_from_camera) = table(obs, &subset, params)?;
     let pose = table_from_camera.cast::<f32>();
     let mut kept = Cloud::default();
     for i in 0..camera.len() {
         let p = camera.points[i];
-        if p.coords.norm() > params.max_range {
+        if p.coords.norm_squared() > params.max_range * params.max_range {
             continue;
         }
         let t = pose * p;
@@ -127,7 +134,7 @@ fn extent(u: &SpatialUnit) -> f64 {
 /// The table plane (camera frame) and the camera-to-table transform.
 fn table(
     obs: &Observation,
-    camera: &Cloud,
+    camera: &[Point3<f32>],
     params: &SegmentParams,
 ) -> Result<(Plane, Isometry3<f64>), PerceptionError> {
     let known = match params.plane_source {
@@ -148,7 +155,7 @@ fn table(
         };
         return Ok((plane, pose));
     }
-    let (plane, _) = fit_plane(&camera.points, &params.plane).ok_or_else(|| {
+    let (plane, _) = fit_plane(camera, &params.plane).ok_or_else(|| {
         PerceptionError::NoTable(format!(
             "no plane within {:.0} degrees of the camera's up axis among {} valid points",
             params.plane.max_tilt_deg,
