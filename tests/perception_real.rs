@@ -267,3 +267,26 @@ fn cli_functions_report_units_and_camera_motion() {
     );
     assert!(parse_target("seven").is_err());
 }
+
+#[test]
+fn ascii_unorganized_plane_cloud_loads_and_its_plane_is_found() {
+    use pile::perception::pcd::load_pcd_cloud;
+    use pile::perception::plane::{PlaneParams, fit_plane};
+    let Some(dir) = common::real_data("ascii_unorganized_plane_cloud") else {
+        return;
+    };
+    let path = dir.join("pcl/sac_plane_test.pcd");
+    let cloud = load_pcd_cloud(&path).unwrap();
+    assert_eq!(cloud.len(), 3283);
+    let (plane, inliers) = fit_plane(&cloud.points, &PlaneParams::default()).unwrap();
+    // The file's own normals (first point: -0.337 -0.590 -0.733) describe the plane.
+    let n = nalgebra::Vector3::new(-0.33680952f32, -0.5904243, -0.73345655);
+    assert!(plane.normal.dot(&n).abs() > 0.95, "{plane:?}");
+    assert!(inliers.len() > 1500, "{} inliers", inliers.len());
+    // Not a camera view: as an observation it is a clear error, not an empty image.
+    let e = load_observation(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("sac_plane_test.pcd") && e.contains("unorganized"),
+        "{e}"
+    );
+}

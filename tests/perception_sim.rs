@@ -192,3 +192,78 @@ fn evaluation_is_deterministic() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn an_untouched_target_is_unmoved_and_a_removed_one_vanished() {
+    let a = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
+    let still = push(&[a, other()], &[a, other()], (0.0, 0.2), Module::Sparse);
+    assert!(
+        matches!(still.topology, Topology::Unmoved { .. }),
+        "{:?}",
+        still.topology
+    );
+    assert!(
+        still.translation().unwrap() < 0.003,
+        "{:?}",
+        still.translation()
+    );
+    let gone = push(&[a, other()], &[other()], (0.0, 0.2), Module::Sparse);
+    assert_eq!(gone.topology, Topology::Vanished);
+    assert!(gone.best().is_none());
+}
+
+#[test]
+fn pushing_a_unit_into_its_neighbour_is_a_merge() {
+    let a = Item::textured(-0.12, 0.25, [0.08, 0.06, 0.05], 1);
+    let b = Item::textured(0.0, 0.2, [0.1, 0.07, 0.06], 2);
+    let ev = push(
+        &[a, b],
+        &[a.pushed(0.02, 0.01, 0.1), b],
+        (-0.12, 0.25),
+        Module::Sparse,
+    );
+    assert!(
+        matches!(ev.topology, Topology::Merged { .. }),
+        "{:?}",
+        ev.topology
+    );
+    assert!(ev.topology.is_reset());
+}
+
+#[test]
+fn a_fitted_table_plane_agrees_with_the_known_one() {
+    use pile::perception::PlaneSource;
+    let obs = with_noise(
+        render(&[Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1), other()]),
+        3,
+    );
+    let known = scene(&obs);
+    let fit = segment(
+        &obs,
+        &SegmentParams {
+            plane_source: PlaneSource::Fit,
+            ..SegmentParams::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        known.plane.normal.dot(&fit.plane.normal) > 0.9995,
+        "{:?} {:?}",
+        known.plane,
+        fit.plane
+    );
+    assert!((known.plane.d - fit.plane.d).abs() < 0.003);
+    assert_eq!(known.units.len(), fit.units.len());
+    let e = segment(
+        &pile::observation::Observation {
+            camera_pose: None,
+            ..obs
+        },
+        &SegmentParams {
+            plane_source: PlaneSource::Known,
+            ..SegmentParams::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("camera pose"), "{e}");
+}

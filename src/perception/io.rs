@@ -3,7 +3,9 @@
 //! * `*.pcd` (pcd-rs; ascii, binary and binary_compressed). An organized cloud (height > 1)
 //!   becomes an image: depth is the point's z, the colour its `rgb`/`rgba` field, and the
 //!   pinhole intrinsics are recovered from the points by least squares (u = fx x/z + cx).
-//!   An unorganized cloud is projected with the Kinect v1 intrinsics.
+//!   An unorganized cloud in a camera frame is z-buffered with the Kinect v1 intrinsics;
+//!   one that is not (no point with z > 0) is an error: read it with
+//!   [`super::pcd::load_pcd_cloud`].
 //! * PCL grabber frames: `NAME.xml` (focal lengths, principal point, depth factor) beside
 //!   `NAME_rgb.tiff` (8-bit RGB) and `NAME_depth.tiff` (16-bit, 0 = no return).
 //! * `NAME.toml`: `rgb`, `depth` (16-bit PNG or TIFF) paths relative to the file,

@@ -4,12 +4,46 @@ use std::path::Path;
 
 use pcd_rs::{DynReader, Field};
 
+use nalgebra::Point3;
+
 use crate::observation::{Intrinsics, Observation};
+
+use super::cloud::Cloud;
 
 use super::error::PerceptionError;
 
-/// Reads a PCD file with `x y z` and optionally `rgb`/`rgba` fields.
+/// Reads a PCD file with `x y z` and optionally `rgb`/`rgba` fields as an observation.
+/// An unorganized cloud must be in a camera frame (z forward) to be imaged.
 pub fn load_pcd(path: &Path) -> Result<Observation, PerceptionError> {
+    let (width, height, xyz, rgb) = read(path)?;
+    if height > 1 {
+        return organized(path, width, height, &xyz, rgb);
+    }
+    let obs = projected(&xyz, &rgb);
+    if obs.depth.iter().all(|z| z.is_nan()) {
+        return Err(PerceptionError::bad_file(
+            path,
+            "unorganized cloud with no point in front of a camera (z > 0); read it with load_pcd_cloud",
+        ));
+    }
+    Ok(obs)
+}
+
+/// Reads the finite points of any PCD file as a cloud (pixel = point index).
+pub fn load_pcd_cloud(path: &Path) -> Result<Cloud, PerceptionError> {
+    let (_, _, xyz, rgb) = read(path)?;
+    let mut cloud = Cloud::default();
+    for (i, (p, c)) in xyz.iter().zip(rgb).enumerate() {
+        if p.iter().all(|v| v.is_finite()) {
+            cloud.push(Point3::new(p[0], p[1], p[2]), c, i as u32);
+        }
+    }
+    Ok(cloud)
+}
+
+type Raw = (u32, u32, Vec<[f32; 3]>, Vec<[u8; 3]>);
+
+fn read(path: &Path) -> Result<Raw, PerceptionError> {
     let bad = |m: String| PerceptionError::bad_file(path, m);
     let reader = DynReader::open(path).map_err(|e| bad(format!("not a readable PCD: {e}")))?;
     let meta = reader.meta().clone();
@@ -48,11 +82,7 @@ pub fn load_pcd(path: &Path) -> Result<Observation, PerceptionError> {
             meta.height
         )));
     }
-    if meta.height > 1 {
-        organized(path, meta.width as u32, meta.height as u32, &xyz, rgb)
-    } else {
-        Ok(projected(&xyz, &rgb))
-    }
+    Ok((meta.width as u32, meta.height as u32, xyz, rgb))
 }
 
 /// An organized cloud: pixel i is point i; intrinsics recovered from the points.
