@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::error::PerceptionError;
 use super::evaluate::Evidence;
+use super::matching::Topology;
 
 /// Motion class of a push: how far the best transform moved the target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -134,9 +135,13 @@ impl LikelihoodModel {
         (h.single[b] / h.multiple[b]).clamp(self.ratio_min, self.ratio_max)
     }
 
-    /// Motion class and ratio of an evaluation; `None` without evidence (a reset topology or
-    /// no candidate motion), which leaves an accumulated ratio unchanged.
+    /// Motion class and ratio of an evaluation; `None` without evidence (a reset topology,
+    /// no candidate motion, or a push that moved nothing: an unmoved pile says nothing about
+    /// how many items it holds), which leaves an accumulated ratio unchanged.
     pub fn assess(&self, ev: &Evidence) -> Option<(MotionClass, f64)> {
+        if matches!(ev.topology, Topology::Unmoved { .. }) {
+            return None;
+        }
         let t = ev.translation()?;
         let f = ev.best()?.match_fraction;
         Some((self.class_of(t), self.ratio_of(t, f)))
@@ -210,5 +215,61 @@ impl Accumulated {
     /// Starts over (new target or topology change).
     pub fn reset(&mut self) {
         *self = Accumulated::default();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pushes() -> Vec<TrainingPush> {
+        let mut v = Vec::new();
+        for k in 0..20 {
+            let t = if k % 2 == 0 { 0.005 } else { 0.03 };
+            v.push(TrainingPush {
+                translation: t,
+                match_fraction: 0.95,
+                single: true,
+            });
+            v.push(TrainingPush {
+                translation: t,
+                match_fraction: 0.55 + 0.01 * k as f64,
+                single: false,
+            });
+        }
+        v.push(TrainingPush {
+            translation: 0.03,
+            match_fraction: 1.0,
+            single: false,
+        });
+        v
+    }
+
+    #[test]
+    fn fitted_ratios_favour_single_items_at_high_match_and_are_clamped() {
+        let m = LikelihoodModel::fit(&pushes(), 0.01, 10, 1.0, (0.1, 5.0)).unwrap();
+        assert_eq!(m.class_of(0.005), MotionClass::Small);
+        assert_eq!(m.class_of(0.03), MotionClass::Large);
+        // Large motions, bin 0.9-1.0: (10 + 1) / 20 single vs (1 + 1) / 21 multiple = 5.8.
+        assert_eq!(m.ratio_of(0.03, 0.97), 5.0);
+        assert!(m.ratio_of(0.005, 0.97) > 3.0);
+        let low = m.ratio_of(0.03, 0.6);
+        assert!(low < 0.5, "{low}");
+        // An empty bin holds only the smoothing: (0 + 1) / 20 single vs (0 + 1) / 21.
+        assert!((m.ratio_of(0.03, 0.05) - 21.0 / 20.0).abs() < 1e-9);
+        assert_eq!(LikelihoodModel::from_toml(&m.to_toml()).unwrap(), m);
+    }
+
+    #[test]
+    fn the_shipped_model_is_valid_and_ratios_accumulate() {
+        let m = LikelihoodModel::shipped();
+        assert!(m.ratio_of(0.02, 0.99) > 1.0 && m.ratio_of(0.02, 0.6) < 1.0);
+        let mut acc = Accumulated::default();
+        acc.push(m.ratio_of(0.02, 0.99));
+        acc.push(m.ratio_of(0.02, 0.99));
+        assert!((acc.ratio - m.ratio_of(0.02, 0.99).powi(2)).abs() < 1e-12);
+        assert_eq!(acc.pushes, 2);
+        acc.reset();
+        assert_eq!(acc, Accumulated::default());
     }
 }
