@@ -1,9 +1,9 @@
 //! Perception (paper Sec. IV-V): RGB-D observations to spatial units, and before/after
 //! pairs to evidence that the pushed unit moved as one rigid item.
 //!
-//! * [`segment`]: back-projection, table plane (RANSAC or known), workspace crop,
+//! * [`segment()`]: back-projection, table plane (RANSAC or known), workspace crop,
 //!   Euclidean clustering into [`SpatialUnit`]s of a [`SceneState`].
-//! * [`evaluate`]: unit matching and topology, sparse Harris + Lucas-Kanade
+//! * [`evaluate()`]: unit matching and topology, sparse Harris + Lucas-Kanade
 //!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction,
 //!   the shape-based alternative, and the likelihood ratio of a single item.
 
