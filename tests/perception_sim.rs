@@ -267,3 +267,41 @@ fn a_fitted_table_plane_agrees_with_the_known_one() {
     .unwrap_err();
     assert!(e.to_string().contains("camera pose"), "{e}");
 }
+
+#[test]
+fn compare_a_pushed_unit_through_toml_frames() {
+    use pile::perception::cli::{compare, parse_target};
+    use pile::perception::io::save_toml_frame;
+    let dir = std::env::temp_dir().join(format!("pile-sim-frames-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
+    let before = with_noise(render(&[a, other()]), 1);
+    let b = save_toml_frame(&before, &dir, "before").unwrap();
+    let after = with_noise(render(&[a.pushed(0.025, 0.01, 0.08), other()]), 2);
+    let f = save_toml_frame(&after, &dir, "after").unwrap();
+    // The frame round-trips: millimetre depth, same pose.
+    let back = pile::perception::load_observation(&b).unwrap();
+    let pose = back.camera_pose.unwrap();
+    assert!(
+        (pose.translation.vector - before.camera_pose.unwrap().translation.vector).norm() < 1e-9
+    );
+    assert!(
+        pose.rotation
+            .angle_to(&before.camera_pose.unwrap().rotation)
+            < 1e-9
+    );
+    let id = unit_at(&scene(&back), 0.0, 0.2);
+    let target = parse_target(&id.0.to_string()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&compare(&b, &f, target, true).unwrap()).unwrap();
+    assert_eq!(json["topology"], "matched", "{json}");
+    assert!(
+        json["best"]["match_fraction"].as_f64().unwrap() > 0.75,
+        "{json}"
+    );
+    let shift = json["best"]["centroid_shift"].as_f64().unwrap();
+    assert!((shift - 0.027).abs() < 0.006, "{json}");
+    assert!(json["likelihood_ratio"].as_f64().unwrap() > 1.0, "{json}");
+    assert_eq!(json["motion_class"], "large");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

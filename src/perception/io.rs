@@ -173,3 +173,57 @@ fn assemble(
         stamp: 0.0,
     })
 }
+
+/// Writes `obs` as a TOML frame `dir/NAME.toml` with `NAME_rgb.png` and a 16-bit
+/// `NAME_depth.png` in millimetres (0 = no return); [`load_toml_frame`] reads it back.
+pub fn save_toml_frame(
+    obs: &Observation,
+    dir: &Path,
+    name: &str,
+) -> Result<PathBuf, PerceptionError> {
+    let k = obs.intrinsics;
+    let rgb_name = format!("{name}_rgb.png");
+    let depth_name = format!("{name}_depth.png");
+    let mut rgb = image::RgbImage::new(k.width, k.height);
+    for (px, c) in rgb.pixels_mut().zip(&obs.rgb) {
+        px.0 = *c;
+    }
+    let mut depth = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::new(k.width, k.height);
+    for (px, z) in depth.pixels_mut().zip(&obs.depth) {
+        px.0 = [if z.is_finite() && *z > 0.0 {
+            (z * 1000.0).round().min(65535.0) as u16
+        } else {
+            0
+        }];
+    }
+    let save_err =
+        |p: PathBuf| move |e: image::ImageError| PerceptionError::bad_file(p, e.to_string());
+    rgb.save(dir.join(&rgb_name))
+        .map_err(save_err(dir.join(&rgb_name)))?;
+    depth
+        .save(dir.join(&depth_name))
+        .map_err(save_err(dir.join(&depth_name)))?;
+    let mut text = format!(
+        "rgb = \"{rgb_name}\"\ndepth = \"{depth_name}\"\ndepth_scale = 0.001\nfx = {}\nfy = {}\ncx = {}\ncy = {}\n",
+        k.fx, k.fy, k.cx, k.cy
+    );
+    if let Some(pose) = obs.camera_pose {
+        let (r, p, y) = pose.rotation.euler_angles();
+        let t = pose.translation.vector;
+        text += &format!(
+            "\n[camera_pose]\ntranslation = [{}, {}, {}]\nrotation_rpy_deg = [{}, {}, {}]\n",
+            t.x,
+            t.y,
+            t.z,
+            r.to_degrees(),
+            p.to_degrees(),
+            y.to_degrees()
+        );
+    }
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).map_err(|source| PerceptionError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    Ok(path)
+}
