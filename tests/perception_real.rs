@@ -290,3 +290,82 @@ fn ascii_unorganized_plane_cloud_loads_and_its_plane_is_found() {
         "{e}"
     );
 }
+
+#[test]
+fn synthetic_pushes_of_the_real_carton_separate_rigid_from_cut_motion() {
+    use nalgebra::Vector3;
+    use pile::perception::LikelihoodModel;
+    use pile::perception::synth::{Motion, move_unit, push_about};
+    let Some(dir) = common::real_data("synthetic_pushes_of_the_real_carton") else {
+        return;
+    };
+    let obs = load_observation(&dir.join(MILK)).unwrap();
+    let scene = segment(&obs, &SegmentParams::default()).unwrap();
+    let model = LikelihoodModel::shipped();
+    let mut fractions = Vec::new();
+    for unit in scene.units.iter().filter(|u| u.point_count() >= 10_000) {
+        // Away from the nearest other unit, so that the push cannot merge them.
+        let near = scene
+            .units
+            .iter()
+            .filter(|o| o.id != unit.id)
+            .min_by(|a, b| {
+                let d =
+                    |o: &pile::perception::SpatialUnit| (o.centroid - unit.centroid).xy().norm();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let away = (unit.centroid - near.centroid).xy().normalize() * 0.022;
+        let base = push_about(&unit.centroid, away.x, away.y, 0.1);
+        let extra = push_about(&unit.centroid, -away.y, away.x, -0.2);
+        let normal = Vector3::new(away.x, away.y, 0.0).normalize();
+        let cut = Motion::Cut {
+            normal,
+            a: base,
+            b: extra * base,
+        };
+        let mut f = Vec::new();
+        for motion in [Motion::Rigid(base), cut] {
+            let after = move_unit(&obs, &scene.table_from_camera, unit, &motion);
+            let after_scene = segment(&after, &SegmentParams::default()).unwrap();
+            let ev = evaluate(
+                View {
+                    observation: &obs,
+                    scene: &scene,
+                },
+                View {
+                    observation: &after,
+                    scene: &after_scene,
+                },
+                Target::Unit(unit.id),
+                &EvaluateParams::default(),
+            )
+            .unwrap();
+            assert!(
+                matches!(ev.topology, Topology::Matched { .. }),
+                "{:?}",
+                ev.topology
+            );
+            let (_, ratio) = model.assess(&ev).unwrap();
+            f.push((
+                ev.best().unwrap().match_fraction,
+                ratio,
+                ev.translation().unwrap(),
+            ));
+        }
+        eprintln!("unit {}: rigid {:?} cut {:?}", unit.id.0, f[0], f[1]);
+        let expected = 0.022;
+        assert!(
+            (f[0].2 - expected).abs() < 0.005,
+            "rigid shift {} vs {expected}",
+            f[0].2
+        );
+        assert!(f[0].0 > 0.9 && f[0].1 > 1.0, "rigid {:?}", f[0]);
+        fractions.push((f[0].0, f[1].0));
+    }
+    assert_eq!(fractions.len(), 3);
+    // A cut object moves as no single rigid motion: its best match is clearly lower.
+    for (rigid, cut) in fractions {
+        assert!(cut < rigid - 0.1, "rigid {rigid} cut {cut}");
+    }
+}
