@@ -109,6 +109,28 @@ fn an_unknown_target_and_inconsistent_buffers_are_errors() {
     let obs = box_scene();
     let e = eval(&obs, &obs, Target::Unit(UnitId(7)), Module::Sparse).unwrap_err();
     assert!(e.to_string().contains("7"), "{e}");
+    // A scene that belongs to another observation size.
+    let small = Observation {
+        intrinsics: obs.intrinsics.downscaled(2),
+        rgb: vec![[0; 3]; 320 * 240],
+        depth: vec![f32::NAN; 320 * 240],
+        ..obs.clone()
+    };
+    let s = segment(&obs, &SegmentParams::default()).unwrap();
+    let e = evaluate(
+        View {
+            observation: &small,
+            scene: &s,
+        },
+        View {
+            observation: &small,
+            scene: &s,
+        },
+        Target::Unit(UnitId(0)),
+        &EvaluateParams::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("before scene"), "{e}");
     let mut bad = obs.clone();
     bad.rgb.pop();
     let e = segment(&bad, &SegmentParams::default()).unwrap_err();

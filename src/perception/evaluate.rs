@@ -169,6 +169,8 @@ pub fn evaluate(
             )
         }
         Target::Unit(id) => {
+            check_scene(bo, before.scene, "before")?;
+            check_scene(ao, after.scene, "after")?;
             let unit = before
                 .scene
                 .unit(id)
@@ -288,4 +290,19 @@ fn image_motion(
         n += 1;
     }
     (n > 0).then(|| sum / n as f64)
+}
+
+/// A scene must come from an observation of its size: labels per pixel, unit pixels inside.
+fn check_scene(obs: &Observation, scene: &SceneState, which: &str) -> Result<(), PerceptionError> {
+    let n = obs.depth.len();
+    let inside = scene
+        .units
+        .iter()
+        .all(|u| u.cloud.pixels.iter().all(|&p| (p as usize) < n));
+    if scene.labels.len() != n || !inside {
+        return Err(PerceptionError::BadObservation(format!(
+            "the {which} scene was not segmented from an observation of {n} pixels"
+        )));
+    }
+    Ok(())
 }
