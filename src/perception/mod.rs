@@ -6,6 +6,36 @@
 //! * [`evaluate()`]: unit matching and topology, sparse Harris + Lucas-Kanade
 //!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction,
 //!   the shape-based alternative, and the likelihood ratio of a single item.
+//!
+//! One push of the framework loop (paper Fig. 3):
+//!
+//! ```no_run
+//! use pile::perception::{
+//!     Accumulated, EvaluateParams, LikelihoodModel, SegmentParams, Target, View, evaluate,
+//!     load_observation, segment,
+//! };
+//! # fn main() -> Result<(), pile::perception::PerceptionError> {
+//! let model = LikelihoodModel::shipped();
+//! let before = load_observation("before.toml".as_ref())?;
+//! let scene = segment(&before, &SegmentParams::default())?;
+//! let target = scene.smallest().expect("a unit").id;
+//! // ... the robot pushes the target ...
+//! let after = load_observation("after.toml".as_ref())?;
+//! let after_scene = segment(&after, &SegmentParams::default())?;
+//! let ev = evaluate(
+//!     View { observation: &before, scene: &scene },
+//!     View { observation: &after, scene: &after_scene },
+//!     Target::Unit(target),
+//!     &EvaluateParams::default(),
+//! )?;
+//! let mut ratio = Accumulated::default();
+//! if ev.topology.is_reset() {
+//!     ratio.reset();
+//! } else if let Some((_class, r)) = model.assess(&ev) {
+//!     ratio.push(r);
+//! }
+//! # Ok(()) }
+//! ```
 
 pub mod cli;
 pub mod cloud;
