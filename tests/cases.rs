@@ -31,7 +31,7 @@ fn check_output(path: &Path) -> String {
             .iter()
             .map(|s| format!("ok: {}\n", s.name))
             .collect(),
-        Err(d) => common::render(&d),
+        Err(d) => common::render_diagnostics(&d),
     }
 }
 
@@ -79,7 +79,7 @@ fn param_overrides() {
         out.push_str(&format!("--set {}\n", args.join(" --set ")));
         match pile::eval::parse_overrides(strategy, &args) {
             Ok(values) => out.push_str(&format!("{values:?}\n\n")),
-            Err(d) => out.push_str(&common::render(&d)),
+            Err(d) => out.push_str(&common::render_diagnostics(&d)),
         }
     }
     insta::assert_snapshot!(out);
@@ -102,7 +102,7 @@ fn run_cases() {
             .with_limits(Limits { steps });
         let out = match interp.decide(&ctx) {
             Ok(decision) => serde_json::to_string_pretty(&decision).unwrap(),
-            Err(e) => common::render(&e.located(&program.sources).into()),
+            Err(e) => common::render_diagnostics(&e.located(&program.sources).into()),
         };
         insta::assert_snapshot!(out);
     });
