@@ -11,6 +11,8 @@ use pile::check::{self, Program};
 use pile::diagnostic::Diagnostics;
 use pile::eval::{ContextSnapshot, Interpreter, Limits};
 
+mod run;
+
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
 #[derive(Parser)]
 #[command(name = "pile", version, about)]
@@ -54,6 +56,17 @@ enum Command {
         #[arg(long, default_value = "out/render")]
         out: PathBuf,
     },
+    /// Run a strategy on a simulated pile: the interaction loop, with its trace and summary.
+    Run(RunArgs),
+    /// The adaptive strategy on scenes/demo.toml, with pictures in out/demo.
+    Demo {
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Where the pictures and the trace go.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+    },
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide {
         /// The strategy file.
@@ -73,6 +86,43 @@ enum Command {
     },
 }
 
+/// `pile run`'s arguments.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The strategy file.
+    file: PathBuf,
+    /// The strategy's name (default: the file's only strategy).
+    #[arg(long)]
+    strategy: Option<String>,
+    /// The scene file (TOML).
+    #[arg(long)]
+    scene: PathBuf,
+    /// Seed of the pile and of every random choice (default: the scene's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override a param: `--set ratio=4.0`.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Write the trace as JSON lines to this file.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Write a picture of every decision and of the final scene here.
+    #[arg(long)]
+    images: Option<PathBuf>,
+    /// A progress bar instead of the readable trace.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Most interaction cycles.
+    #[arg(long, default_value_t = 200)]
+    max_cycles: u32,
+    /// Camera resolution divisor (1: 640 x 480, 2: 320 x 240, 4: 160 x 120).
+    #[arg(long)]
+    downscale: Option<u32>,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -88,6 +138,20 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        Command::Run(args) => run::run(&args),
+        Command::Demo { seed, out } => run::run(&RunArgs {
+            file: PathBuf::from("strategies/adaptive.pile"),
+            strategy: None,
+            scene: PathBuf::from("scenes/demo.toml"),
+            seed: Some(seed),
+            set: Vec::new(),
+            trace: Some(out.join("trace.jsonl")),
+            images: Some(out),
+            quiet: false,
+            json: false,
+            max_cycles: 200,
+            downscale: None,
+        }),
         Command::Render { scene, seed, out } => {
             match pile::robot::sim::render_command(&scene, seed, &out) {
                 Ok(report) => {
@@ -202,14 +266,13 @@ fn check_files(files: &[PathBuf], format: Format) -> ExitCode {
     }
 }
 
-fn decide(
+/// The strategy `name` (or the file's only one) with `--set` applied.
+fn interpreter<'p>(
+    program: &'p Program,
     file: &Path,
     strategy: Option<&str>,
-    context: &Path,
     set: &[String],
-    max_steps: u64,
-) -> Result<(), ExitCode> {
-    let program = load(file)?;
+) -> Result<Interpreter<'p>, ExitCode> {
     let name = match (strategy, program.strategies.as_slice()) {
         (Some(name), _) => name.to_string(),
         (None, [only]) => only.name.clone(),
@@ -224,7 +287,7 @@ fn decide(
             return Err(ExitCode::from(2));
         }
     };
-    let Some(interp) = Interpreter::new(&program, &name) else {
+    let Some(interp) = Interpreter::new(program, &name) else {
         let names = program.strategies.iter().map(|s| s.name.as_str());
         let help = check::did_you_mean(&name, names)
             .map(|h| format!(" ({h})"))
@@ -236,9 +299,19 @@ fn decide(
         eprint!("{}", render(&d));
         ExitCode::from(2)
     })?;
-    let interp = interp
-        .with_params(params)
-        .with_limits(Limits { steps: max_steps });
+    Ok(interp.with_params(params))
+}
+
+fn decide(
+    file: &Path,
+    strategy: Option<&str>,
+    context: &Path,
+    set: &[String],
+    max_steps: u64,
+) -> Result<(), ExitCode> {
+    let program = load(file)?;
+    let interp =
+        interpreter(&program, file, strategy, set)?.with_limits(Limits { steps: max_steps });
     let text = read(context).map_err(|e| {
         eprintln!("{e}");
         ExitCode::from(2)

@@ -415,8 +415,8 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         kind: PerceptionKind::Sparse,
         options: &[
             OptionSpec { name: "transforms", ty: Type::Count, default: "5", doc: "Candidate rigid transforms from cascaded RANSAC." },
-            OptionSpec { name: "features", ty: Type::Count, default: "200", doc: "Most Harris corners tracked in the target's pixels." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "5mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "features", ty: Type::Count, default: "300", doc: "Most Harris corners tracked in the target's pixels." },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
         ],
         doc: "The paper's module (Sec. V): sparse features tracked by optical flow, rigid transforms by RANSAC, scored by a dense colour-aware match fraction.",
     },
@@ -426,7 +426,7 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         options: &[
             OptionSpec { name: "rotations", ty: Type::Count, default: "20", doc: "Random rotations tried around the aligned pose." },
             OptionSpec { name: "max_rotation", ty: Type::Angle, default: "10deg", doc: "Largest random rotation." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "5mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
         ],
         doc: "Shape-based evidence for textureless items (Sec. VI-D): centroid and principal-axes alignment perturbed by small random rotations, scored densely.",
     },

@@ -80,6 +80,11 @@ impl<'p> Interpreter<'p> {
         self
     }
 
+    /// The program the strategy belongs to.
+    pub fn program(&self) -> &'p Program {
+        self.program
+    }
+
     /// The strategy being run.
     pub fn strategy(&self) -> &'p Strategy {
         self.strategy

@@ -1,6 +1,44 @@
 //! The pile interaction framework (Fig. 3): the loop that binds a strategy to perception,
 //! planning and a robot, and the trace it leaves.
 
+mod episode;
+pub mod pictures;
+pub mod state;
+mod timing;
 pub mod trace;
 
+pub use episode::{EpisodeOptions, EpisodeResult, Observer, Planned, run_episode};
+pub use timing::Timings;
+
+use crate::experiment::Summary;
+
+/// An episode's Table II rows as text.
+pub fn summary_table(s: &Summary) -> String {
+    let per = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.1}"));
+    let o = &s.outcomes;
+    [
+        format!("items in pile          {}", s.items),
+        format!("items counted          {}", s.counted),
+        format!("count accuracy         {:.2}", s.count_accuracy),
+        format!("grasp attempts         {}", s.grasp_attempts),
+        format!("pushes                 {}", s.pushes),
+        format!("(i) single             {}", o.single),
+        format!("(ii) lucky             {}", o.lucky),
+        format!("(iii) cluttered        {}", o.cluttered),
+        format!("(iv) multiple          {}", o.multiple),
+        format!("(v) empty single       {}", o.empty_single),
+        format!("(vi) empty multiple    {}", o.empty_multiple),
+        format!("(vii) lost items       {}", o.lost),
+        format!("single / attempts      {:.2}", s.single_rate),
+        format!("(single+lucky) / att.  {:.2}", s.single_or_lucky_rate),
+        format!("grasps / counted       {}", per(s.grasps_per_counted)),
+        format!("pushes / counted       {}", per(s.pushes_per_counted)),
+        format!(
+            "minutes / counted      {}",
+            per(s.seconds_per_counted.map(|x| x / 60.0))
+        ),
+        format!("ended                  {} after {} cycles", s.end, s.cycles),
+    ]
+    .join("\n")
+}
 pub use trace::{Event, JsonLines, MemorySink, Text, TraceSink};

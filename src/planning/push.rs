@@ -17,7 +17,7 @@ pub struct PushPlanner {
     pub approach: f64,
     /// Room the closed fingertips need behind the contact, metres.
     pub gripper_clearance: f64,
-    /// Shortest push worth making, metres.
+    /// Shortest motion worth observing, metres (small units are pushed this far).
     pub min_length: f64,
     /// Margin to the workspace edge for the gripper path and the moved centroid, metres.
     pub margin: f64,
@@ -29,7 +29,7 @@ impl Default for PushPlanner {
             samples: 24,
             approach: 0.02,
             gripper_clearance: 0.012,
-            min_length: 0.005,
+            min_length: 0.01,
             margin: 0.01,
         }
     }
@@ -92,10 +92,10 @@ impl PushPlanner {
                 continue;
             }
             let direction = to_centroid / distance;
-            let motion = distance.min(action.max_length);
-            if motion < self.min_length {
-                continue;
-            }
+            // Small units still get a push worth observing.
+            let motion = distance
+                .min(action.max_length)
+                .max(self.min_length.min(action.max_length));
             let forward = self.clearance(target, others, workspace, direction);
             let backward = self.clearance(target, others, workspace, -direction);
             // The fingertips start behind the contact, as far back as there is room.

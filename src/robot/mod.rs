@@ -14,6 +14,8 @@ pub use command::{GraspCommand, GraspReport, PushCommand, PushReport};
 pub use error::RobotError;
 pub use workspace::Workspace;
 
+use std::collections::BTreeSet;
+
 use crate::observation::Observation;
 
 /// A robot that can look at the pile, push it and grasp from it.
@@ -38,4 +40,23 @@ pub trait Robot {
 
     /// Robot time spent so far, seconds (simulated, or wall time on a real robot).
     fn elapsed(&self) -> f64;
+
+    /// Ground truth for scoring, where the backend has it (the simulator does, a real robot
+    /// does not). Never given to perception or to strategies.
+    fn ground_truth(&self) -> Option<&dyn GroundTruth> {
+        None
+    }
+}
+
+/// What a simulated backend knows about its items, for scoring grasps by Table I.
+pub trait GroundTruth {
+    /// Items in the scene at the start.
+    fn item_count(&self) -> usize;
+    /// The items that show in these pixels of the last observation (indices into its image),
+    /// each covering at least `min_fraction` of them.
+    fn items_in_pixels(&self, pixels: &[u32], min_fraction: f64) -> BTreeSet<u32>;
+    /// Items delivered to the arrangement area by the last grasp-and-place.
+    fn last_grasp_placed(&self) -> BTreeSet<u32>;
+    /// Items lost so far (Table I, vii).
+    fn lost_items(&self) -> BTreeSet<u32>;
 }

@@ -43,7 +43,8 @@ impl Camera {
         let target = Vector::new(spec.target[0] as f32, spec.target[1] as f32, 0.0);
         let forward = Vector::new(el.cos(), 0.0, -el.sin());
         let eye = target - forward * spec.distance as f32;
-        Camera::looking(eye, target, Intrinsics::KINECT_V1, spec.noise)
+        let intrinsics = Intrinsics::KINECT_V1.downscaled(spec.downscale.max(1));
+        Camera::looking(eye, target, intrinsics, spec.noise)
     }
 
     /// A camera at `eye` looking at `target` with the table's z axis as up.

@@ -1,5 +1,6 @@
 //! [`SimRobot`]: the simulator behind the [`Robot`] trait, with ground truth for scoring.
 
+use std::collections::BTreeSet;
 use std::path::Path;
 
 use nalgebra::Point2;
@@ -11,7 +12,7 @@ use super::truth::{GraspTruth, InstanceImage, ItemId, ItemState, ItemTruth, Lost
 use super::{ActionTimes, RobotClock, Scene, SimError, SimWorld};
 use crate::observation::Observation;
 use crate::robot::{
-    GraspCommand, GraspReport, PushCommand, PushReport, Robot, RobotError, Workspace,
+    GraspCommand, GraspReport, GroundTruth, PushCommand, PushReport, Robot, RobotError, Workspace,
 };
 
 /// Arrangement area beside the workspace (table frame): x range, y range.
@@ -32,6 +33,8 @@ pub struct SimRobot {
     clock: RobotClock,
     pile: PileReport,
     last_grasp: Option<GraspTruth>,
+    /// Instance ids of the last observation, for scoring.
+    last_instances: Option<InstanceImage>,
 }
 
 impl SimRobot {
@@ -47,6 +50,7 @@ impl SimRobot {
             clock: RobotClock::default(),
             pile,
             last_grasp: None,
+            last_instances: None,
         })
     }
 
@@ -121,6 +125,21 @@ impl SimRobot {
     pub fn observe_with_truth(&mut self) -> (Observation, InstanceImage) {
         self.clock.observe(&self.times);
         self.render_with_truth()
+    }
+
+    /// A noise-free picture of the arrangement area from above (the paper's Fig. 8), without
+    /// charging robot time or advancing the observation sequence.
+    pub fn render_arrangement(&mut self) -> image::RgbImage {
+        let eye = Vector::new(0.05, -0.28, 0.8);
+        let target = Vector::new(0.05, -0.50, 0.0);
+        let intrinsics = crate::observation::Intrinsics::KINECT_V1;
+        let camera = super::Camera::looking(eye, target, intrinsics, false);
+        let saved = std::mem::replace(&mut self.world.camera, camera);
+        let (obs, _) = super::camera::render(&self.world, u64::MAX);
+        self.world.camera = saved;
+        image::RgbImage::from_fn(intrinsics.width, intrinsics.height, |u, v| {
+            image::Rgb(obs.rgb[obs.index(u, v)])
+        })
     }
 
     /// Renders a frame with its instance ids without charging robot time (for evaluation).
@@ -221,7 +240,9 @@ impl SimRobot {
 
 impl Robot for SimRobot {
     fn observe(&mut self) -> Result<Observation, RobotError> {
-        Ok(self.observe_with_truth().0)
+        let (obs, ids) = self.observe_with_truth();
+        self.last_instances = Some(ids);
+        Ok(obs)
     }
 
     fn push(&mut self, command: &PushCommand) -> Result<PushReport, RobotError> {
@@ -313,6 +334,50 @@ impl Robot for SimRobot {
 
     fn elapsed(&self) -> f64 {
         self.clock.elapsed
+    }
+
+    fn ground_truth(&self) -> Option<&dyn GroundTruth> {
+        Some(self)
+    }
+}
+
+impl GroundTruth for SimRobot {
+    fn item_count(&self) -> usize {
+        self.world.items.len()
+    }
+
+    fn items_in_pixels(&self, pixels: &[u32], min_fraction: f64) -> BTreeSet<u32> {
+        let Some(ids) = &self.last_instances else {
+            return BTreeSet::new();
+        };
+        let mut counts = std::collections::BTreeMap::<u16, usize>::new();
+        for &p in pixels {
+            if let Some(&k) = ids.ids.get(p as usize) {
+                if k > 0 {
+                    *counts.entry(k - 1).or_default() += 1;
+                }
+            }
+        }
+        let need = (pixels.len() as f64 * min_fraction).max(1.0);
+        counts
+            .into_iter()
+            .filter(|&(_, n)| n as f64 >= need)
+            .map(|(k, _)| u32::from(k))
+            .collect()
+    }
+
+    fn last_grasp_placed(&self) -> BTreeSet<u32> {
+        self.last_grasp
+            .iter()
+            .flat_map(|g| g.placed.iter().map(|i| u32::from(i.0)))
+            .collect()
+    }
+
+    fn lost_items(&self) -> BTreeSet<u32> {
+        SimRobot::lost_items(self)
+            .iter()
+            .map(|i| u32::from(i.0))
+            .collect()
     }
 }
 

@@ -13,7 +13,7 @@
 //! pattern = "checker"   # plain | checker | stripes | dots | noise
 //! count = 2
 //! ```
-//! Optional tables: `[camera]` (distance, elevation, target, noise), `[timing]` (observe,
+//! Optional tables: `[camera]` (distance, elevation, target, noise, downscale), `[timing]` (observe,
 //! push, grasp_and_place seconds) and `[workspace]` (x = [min, max], y = [min, max], z_max;
 //! on the table and clear of the arrangement area at y < -0.33 m).
 //! Every key is checked: a wrong type, a value out of range, a missing required key or an
@@ -76,6 +76,8 @@ pub struct CameraSpec {
     pub target: [f64; 2],
     /// Whether depth noise, quantisation and dropouts are simulated.
     pub noise: bool,
+    /// Resolution divisor of the 640 x 480 Kinect image: 1, 2 (320 x 240) or 4 (160 x 120).
+    pub downscale: u32,
 }
 
 impl Default for CameraSpec {
@@ -85,6 +87,7 @@ impl Default for CameraSpec {
             elevation_deg: 55.0,
             target: [0.0, 0.0],
             noise: true,
+            downscale: 1,
         }
     }
 }
@@ -282,7 +285,11 @@ fn parse_camera(mut r: Reader<'_>) -> Result<CameraSpec, SimError> {
         elevation_deg: r.f64_in("elevation", Some(d.elevation_deg), 20.0, 90.0)?,
         target: r.opt_array::<2>("target", -0.5, 0.5)?.unwrap_or(d.target),
         noise: r.bool_or("noise", d.noise)?,
+        downscale: r.u64_or("downscale", u64::from(d.downscale))? as u32,
     };
+    if ![1, 2, 4].contains(&c.downscale) {
+        return Err(r.error("downscale", "must be 1, 2 or 4"));
+    }
     r.finish()?;
     Ok(c)
 }

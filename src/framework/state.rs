@@ -1,0 +1,268 @@
+//! The loop's state between cycles (Fig. 3's SceneState and ActionHistory), and the
+//! [`DecisionContext`] the interpreter reads it through.
+
+use nalgebra::Point2;
+
+use crate::builtins::{self, HistoryAttr, LastAttr, UnitAttr};
+use crate::check::types::Family;
+use crate::eval::{DecisionContext, UnitId, Value};
+use crate::perception::{self, Accumulated, SceneState, SpatialUnit};
+use crate::planning::Footprint;
+use crate::planning::geometry::moments;
+
+/// The target being tested and what has been done to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracked {
+    /// Its unit in the current scene.
+    pub unit: perception::UnitId,
+    /// Pushes on it since it became the target.
+    pub pushes: u32,
+    /// Grasp attempts on it.
+    pub grasps: u32,
+    /// Pushes since its last grasp attempt.
+    pub pushes_since_grasp: u32,
+    /// Cumulative likelihood ratio.
+    pub ratio: Accumulated,
+}
+
+impl Tracked {
+    /// A fresh target.
+    pub fn new(unit: perception::UnitId) -> Tracked {
+        Tracked {
+            unit,
+            pushes: 0,
+            grasps: 0,
+            pushes_since_grasp: 0,
+            ratio: Accumulated::default(),
+        }
+    }
+}
+
+/// The last action and what it did (the language's `last`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Last {
+    /// `none`, `push` or `grasp`.
+    pub action: &'static str,
+    /// `matched`, `vanished`, `split`, `merged` or `reset`.
+    pub topology: &'static str,
+    /// The target was found again.
+    pub matched: bool,
+    /// A grasp removed the target.
+    pub removed: bool,
+    /// The last grasp counted an item.
+    pub counted: bool,
+    /// This push's likelihood ratio (1 without evidence).
+    pub ratio: f64,
+    /// Match fraction of the best transform.
+    pub match_fraction: f64,
+    /// Translation of the best transform, m.
+    pub translation: f64,
+    /// Rotation of the best transform, rad.
+    pub rotation: f64,
+    /// `still`, `small` or `large`.
+    pub motion: &'static str,
+}
+
+impl Default for Last {
+    fn default() -> Last {
+        Last {
+            action: "none",
+            topology: "reset",
+            matched: false,
+            removed: false,
+            counted: false,
+            ratio: 1.0,
+            match_fraction: 0.0,
+            translation: 0.0,
+            rotation: 0.0,
+            motion: "still",
+        }
+    }
+}
+
+/// Episode counts (the language's `history`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub struct History {
+    pub pushes: u32,
+    pub grasps: u32,
+    pub counted: u32,
+    pub cycles: u32,
+    pub resets: u32,
+}
+
+/// A unit's footprint for planning.
+pub fn footprint(unit: &SpatialUnit) -> Footprint {
+    let polygon = unit.footprint.clone();
+    let centroid = Point2::new(unit.centroid.x, unit.centroid.y);
+    Footprint { polygon, centroid }
+}
+
+/// Extents of a footprint along and across its principal axis: (length, width).
+fn extents(f: &Footprint) -> (f64, f64) {
+    let Some(m) = moments(&f.polygon) else {
+        return (0.0, 0.0);
+    };
+    let eigen = nalgebra::SymmetricEigen::new(m.covariance);
+    let major = if eigen.eigenvalues[0] >= eigen.eigenvalues[1] {
+        0
+    } else {
+        1
+    };
+    let (a, b) = (
+        eigen.eigenvectors.column(major),
+        eigen.eigenvectors.column(1 - major),
+    );
+    let span = |axis: nalgebra::VectorView2<f64>| {
+        let d: Vec<f64> = f
+            .polygon
+            .iter()
+            .map(|p| (p - f.centroid).dot(&axis))
+            .collect();
+        let (lo, hi) = d
+            .iter()
+            .fold((0.0f64, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        hi - lo
+    };
+    (span(a), span(b))
+}
+
+/// Smallest gap between two footprints (0 when they touch or overlap).
+fn gap(a: &Footprint, b: &Footprint) -> f64 {
+    if a.polygon.iter().any(|p| b.contains(*p)) || b.polygon.iter().any(|p| a.contains(*p)) {
+        return 0.0;
+    }
+    let point_segment = |p: Point2<f64>, (s, e): (Point2<f64>, Point2<f64>)| {
+        let d = e - s;
+        let t = ((p - s).dot(&d) / d.norm_squared().max(1e-18)).clamp(0.0, 1.0);
+        (p - (s + d * t)).norm()
+    };
+    let one_way = |x: &Footprint, y: &Footprint| {
+        x.polygon
+            .iter()
+            .flat_map(|p| y.edges().map(move |e| point_segment(*p, e)))
+            .fold(f64::INFINITY, f64::min)
+    };
+    one_way(a, b).min(one_way(b, a))
+}
+
+/// Per-unit values computed once per observation.
+struct UnitFacts {
+    length: f64,
+    width: f64,
+    clearance: f64,
+}
+
+/// The interpreter's view of the loop's state.
+pub struct LoopContext<'a> {
+    scene: &'a SceneState,
+    facts: Vec<UnitFacts>,
+    tracked: Option<&'a Tracked>,
+    last: &'a Last,
+    history: &'a History,
+}
+
+impl<'a> LoopContext<'a> {
+    /// The context for one decision.
+    pub fn new(
+        scene: &'a SceneState,
+        tracked: Option<&'a Tracked>,
+        last: &'a Last,
+        history: &'a History,
+    ) -> LoopContext<'a> {
+        let prints: Vec<Footprint> = scene.units.iter().map(footprint).collect();
+        let facts = prints
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let (length, width) = extents(f);
+                let clearance = prints
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .map(|(_, o)| gap(f, o))
+                    .fold(f64::INFINITY, f64::min);
+                UnitFacts {
+                    length,
+                    width,
+                    clearance,
+                }
+            })
+            .collect();
+        LoopContext {
+            scene,
+            facts,
+            tracked,
+            last,
+            history,
+        }
+    }
+
+    fn index(&self, unit: UnitId) -> Option<usize> {
+        self.scene.units.iter().position(|u| u.id.0 == unit.0)
+    }
+}
+
+fn symbol(family: Family, name: &str) -> Option<Value> {
+    builtins::symbol(name)
+        .filter(|s| s.family == family)
+        .map(Value::Symbol)
+}
+
+impl DecisionContext for LoopContext<'_> {
+    fn units(&self) -> Vec<UnitId> {
+        self.scene.units.iter().map(|u| UnitId(u.id.0)).collect()
+    }
+
+    fn unit_field(&self, unit: UnitId, attr: UnitAttr) -> Option<f64> {
+        let i = self.index(unit)?;
+        let (u, facts) = (&self.scene.units[i], &self.facts[i]);
+        let tracked = self.tracked.filter(|t| t.unit.0 == unit.0);
+        Some(match attr {
+            UnitAttr::Id => f64::from(unit.0),
+            UnitAttr::Area => u.footprint_area,
+            UnitAttr::Height => u.height,
+            UnitAttr::Width => facts.width,
+            UnitAttr::Length => facts.length,
+            UnitAttr::X => u.centroid.x,
+            UnitAttr::Y => u.centroid.y,
+            UnitAttr::Points => u.point_count() as f64,
+            UnitAttr::Clearance => facts.clearance,
+            UnitAttr::Pushes => tracked.map_or(0.0, |t| f64::from(t.pushes)),
+            UnitAttr::Grasps => tracked.map_or(0.0, |t| f64::from(t.grasps)),
+            UnitAttr::PushesSinceGrasp => tracked.map_or(0.0, |t| f64::from(t.pushes_since_grasp)),
+            UnitAttr::Ratio => tracked.map_or(1.0, |t| t.ratio.ratio),
+        })
+    }
+
+    fn last_target(&self) -> Option<UnitId> {
+        self.tracked.map(|t| UnitId(t.unit.0))
+    }
+
+    fn last(&self, attr: LastAttr) -> Option<Value> {
+        let l = self.last;
+        match attr {
+            LastAttr::Action => symbol(Family::ActionKind, l.action),
+            LastAttr::Topology => symbol(Family::Topology, l.topology),
+            LastAttr::Motion => symbol(Family::Motion, l.motion),
+            LastAttr::Matched => Some(Value::Bool(l.matched)),
+            LastAttr::Removed => Some(Value::Bool(l.removed)),
+            LastAttr::Counted => Some(Value::Bool(l.counted)),
+            LastAttr::Ratio => Some(Value::Number(l.ratio)),
+            LastAttr::MatchFraction => Some(Value::Number(l.match_fraction)),
+            LastAttr::Translation => Some(Value::Number(l.translation)),
+            LastAttr::Rotation => Some(Value::Number(l.rotation)),
+        }
+    }
+
+    fn history(&self, attr: HistoryAttr) -> Option<f64> {
+        let h = self.history;
+        Some(f64::from(match attr {
+            HistoryAttr::Pushes => h.pushes,
+            HistoryAttr::Grasps => h.grasps,
+            HistoryAttr::Counted => h.counted,
+            HistoryAttr::Cycles => h.cycles,
+            HistoryAttr::Resets => h.resets,
+        }))
+    }
+}
