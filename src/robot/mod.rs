@@ -7,6 +7,7 @@
 
 mod command;
 mod error;
+pub mod ros2;
 pub mod sim;
 mod workspace;
 

@@ -1,0 +1,32 @@
+//! The ROS 2 backend: [`Ros2Robot`] drives a real robot (or `pile serve-sim`) through the
+//! [`Robot`](crate::robot::Robot) trait, and [`serve_sim`] serves the simulator as such a robot.
+//!
+//! Frames arrive as `sensor_msgs/Image` (colour and registered depth) and
+//! `sensor_msgs/CameraInfo`; the camera pose in the table frame is a parameter or a
+//! `geometry_msgs/PoseStamped` topic. Pushes and grasps are the `pile_msgs` actions `Push` and
+//! `GraspAndPlace` (interface package in `ros2/pile_msgs/`). Built on `ros2-client` (RustDDS),
+//! so no ROS installation is needed on pile's side; `ROS_DOMAIN_ID` is honoured.
+//!
+//! | file | concept |
+//! |---|---|
+//! | `config.rs` | names, QoS, timeouts, camera pose, workspace |
+//! | `msgs.rs` | the wire types, laid out as the ROS 2 messages |
+//! | `image.rs` | Observation <-> Image / CameraInfo / Pose |
+//! | `node.rs` | participant, node and spinner, QoS profiles, bounded waits |
+//! | `frames.rs` | collecting one frame from the topics, stale frames |
+//! | `robot.rs` | `Ros2Robot`: the Robot trait over topics and actions |
+//! | `serve.rs` | `serve_sim`: the simulator as a ROS 2 robot |
+
+mod config;
+mod error;
+mod frames;
+pub mod image;
+pub mod msgs;
+mod node;
+mod robot;
+mod serve;
+
+pub use config::{CAPTURE_SERVICE, Ros2Config, SensorQos, env_domain_id};
+pub use error::Ros2Error;
+pub use robot::Ros2Robot;
+pub use serve::{CAMERA_FRAME, ServeOptions, TABLE_FRAME, serve_sim};
