@@ -179,6 +179,15 @@ fn serve_sim_over_loopback_matches_in_process() {
     config.image_timeout = Duration::from_secs(30);
     let mut robot = Ros2Robot::connect(config).unwrap();
     let remote = run(&mut robot, &script);
+    // The script is not trivial: the push moves the pile.
+    assert!(
+        matches!(&local[1].0, Outcome::Pushed(r) if r.contact),
+        "{:?}",
+        local[1].0
+    );
+    if let Outcome::Grasped(g) = &local[3].0 {
+        eprintln!("grasp: {g:?}");
+    }
     for (i, ((l, _), (r, t))) in local.iter().zip(&remote).enumerate() {
         assert_same(l, r, i);
         eprintln!("ros2 round trip, step {i} {:?}: {t:?}", script[i]);

@@ -14,9 +14,11 @@
 //! | `image.rs` | Observation <-> Image / CameraInfo / Pose |
 //! | `node.rs` | participant, node and spinner, QoS profiles, bounded waits |
 //! | `frames.rs` | collecting one frame from the topics, stale frames |
+//! | `calls.rs` | one action goal or service call, every wait bounded |
 //! | `robot.rs` | `Ros2Robot`: the Robot trait over topics and actions |
 //! | `serve.rs` | `serve_sim`: the simulator as a ROS 2 robot |
 
+mod calls;
 mod config;
 mod error;
 mod frames;

@@ -18,6 +18,7 @@ use super::Ros2Error;
 pub struct SpunNode {
     /// The node.
     pub node: Node,
+    context: Context,
     spinner: Option<JoinHandle<()>>,
 }
 
@@ -41,9 +42,32 @@ impl SpunNode {
             .map_err(Ros2Error::setup)?;
         Ok(SpunNode {
             node,
+            context: ctx,
             spinner: Some(handle),
         })
     }
+}
+
+impl SpunNode {
+    /// True when discovery knows a remote reader of `reader_topic` and a remote writer of
+    /// `writer_topic` (DDS topic names, e.g. `rq/pile/captureRequest`). A fallback for
+    /// `wait_for_service`, whose match events can be missed on a loaded machine.
+    pub fn discovered(&self, reader_topic: &str, writer_topic: &str) -> bool {
+        let dp = self.context.domain_participant();
+        dp.discovered_readers()
+            .iter()
+            .any(|r| r.subscription_topic_data.topic_name() == reader_topic)
+            && dp
+                .discovered_writers()
+                .iter()
+                .any(|w| w.publication_topic_data.topic_name == writer_topic)
+    }
+}
+
+/// The DDS request and reply topic names of the ROS 2 service `service` ("/a/b").
+pub fn service_topics(service: &str) -> (String, String) {
+    let base = service.trim_start_matches('/');
+    (format!("rq/{base}Request"), format!("rr/{base}Reply"))
 }
 
 impl Drop for SpunNode {

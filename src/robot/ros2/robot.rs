@@ -1,18 +1,18 @@
 //! [`Ros2Robot`]: the [`Robot`] trait over ROS 2. Frames come in on topics; pushes and grasps
 //! go out as `pile_msgs` action goals, each bounded by a timeout.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use ros2_client::action::ActionClient;
-use ros2_client::action_msgs::GoalStatusEnum;
-use ros2_client::{ActionTypeName, Client, Message, Node, ServiceMapping, ServiceTypeName};
+use ros2_client::{ActionTypeName, Client, ServiceMapping, ServiceTypeName};
 
+use super::calls::{call, check_success, run_goal};
 use super::frames::{FrameTopics, Latest, Wanted, now_seconds};
 use super::msgs::{
     CameraInfo, CaptureRequest, CaptureResponse, GraspGoal, GraspResult, Image, Point, PoseStamped,
     Progress, PushGoal, PushResult,
 };
-use super::node::{SpunNode, action_client_qos, msg_type, name, service_qos, within};
+use super::node::{SpunNode, action_client_qos, msg_type, name, service_qos};
 use super::{Ros2Config, Ros2Error, SensorQos};
 use crate::observation::Observation;
 use crate::robot::{
@@ -168,7 +168,7 @@ impl Ros2Robot {
             length: command.length,
             height: command.height,
         };
-        let (node, cfg) = (&self.node.node, &self.config);
+        let (node, cfg) = (&self.node, &self.config);
         let r = smol::block_on(run_goal(
             node,
             &self.push,
@@ -204,7 +204,7 @@ impl Ros2Robot {
             place_slot: self.grasps as i32,
         };
         self.grasps += 1;
-        let (node, cfg) = (&self.node.node, &self.config);
+        let (node, cfg) = (&self.node, &self.config);
         let r = smol::block_on(run_goal(
             node,
             &self.grasp,
@@ -233,7 +233,7 @@ impl Ros2Robot {
                 self.captures += 1;
                 let service = cfg.capture_service.as_deref().unwrap_or_default();
                 let stamp = smol::block_on(call(
-                    &self.node.node,
+                    &self.node,
                     client,
                     CaptureRequest { seq: self.captures },
                     service,
@@ -276,103 +276,6 @@ impl Ros2Robot {
         }
         r
     }
-}
-
-fn check_success(action: &'static str, success: bool, message: &str) -> Result<(), Ros2Error> {
-    if success {
-        Ok(())
-    } else {
-        Err(Ros2Error::Failed {
-            action,
-            status: "succeeded, success = false".into(),
-            message: message.into(),
-        })
-    }
-}
-
-/// Sends one goal and waits for its result: connect, goal response and result each bounded.
-async fn run_goal<G, R, F>(
-    node: &Node,
-    client: &ActionClient<G, R, F>,
-    goal: G,
-    (action, action_name): (&'static str, &str),
-    connect: Duration,
-    timeout: Duration,
-) -> Result<R, Ros2Error>
-where
-    G: Message + Clone + 'static,
-    R: Message + Clone + 'static,
-    F: Message + 'static,
-{
-    let ready = async {
-        client.goal_client().wait_for_service(node).await;
-        client.result_client().wait_for_service(node).await;
-    };
-    within(connect, ready)
-        .await
-        .ok_or_else(|| Ros2Error::NotConnected {
-            what: "action server",
-            name: action_name.to_string(),
-            domain: node.domain_id(),
-            waited: connect,
-        })?;
-    let start = Instant::now();
-    let (goal_id, response) = within(timeout, client.async_send_goal(goal))
-        .await
-        .ok_or_else(|| Ros2Error::Timeout {
-            what: format!("{action} goal response"),
-            waited: timeout,
-        })?
-        .map_err(Ros2Error::comm)?;
-    if !response.accepted {
-        return Err(Ros2Error::Rejected { action });
-    }
-    let left = timeout.saturating_sub(start.elapsed());
-    let (status, result) = within(left, client.async_request_result(goal_id))
-        .await
-        .ok_or_else(|| Ros2Error::Timeout {
-            what: format!("{action} result"),
-            waited: timeout,
-        })?
-        .map_err(Ros2Error::comm)?;
-    if status != GoalStatusEnum::Succeeded {
-        return Err(Ros2Error::Failed {
-            action,
-            status: format!("{status:?}"),
-            message: String::new(),
-        });
-    }
-    Ok(result)
-}
-
-/// Calls a service once, with a bounded wait for the server and for the reply.
-async fn call<Q, S>(
-    node: &Node,
-    client: &Client<Q, S>,
-    request: Q,
-    service: &str,
-    connect: Duration,
-    timeout: Duration,
-) -> Result<S, Ros2Error>
-where
-    Q: Message + Clone + 'static,
-    S: Message + 'static,
-{
-    within(connect, client.wait_for_service(node))
-        .await
-        .ok_or_else(|| Ros2Error::NotConnected {
-            what: "capture service",
-            name: service.to_string(),
-            domain: node.domain_id(),
-            waited: connect,
-        })?;
-    within(timeout, client.async_call_service(request))
-        .await
-        .ok_or_else(|| Ros2Error::Timeout {
-            what: format!("{service} reply"),
-            waited: timeout,
-        })?
-        .map_err(Ros2Error::comm)
 }
 
 impl Robot for Ros2Robot {
