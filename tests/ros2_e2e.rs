@@ -2,7 +2,8 @@
 //! ROS 2 robot, and [`Ros2Robot`] drives it through the `Robot` trait with the same scripted
 //! observe/push/grasp sequence as an in-process [`SimRobot`] of the same scene and seed. The
 //! frames must be bit-identical and the push and grasp reports equal; then a rejected goal,
-//! the end of the episode after it, and a robot that went away are typed errors.
+//! the end of the episode after it, a frame that does not arrive and a robot that went away
+//! are typed errors.
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -157,8 +158,8 @@ fn serve_sim_over_loopback_matches_in_process() {
     drop(sim);
 
     let domain = domain();
-    // One request per step, plus the goal that is rejected.
-    let requests = script.len() + 1;
+    // One request per step, plus the goal that is rejected and a capture nobody sees.
+    let requests = script.len() + 2;
     let child = Command::new(std::env::current_exe().unwrap())
         .args(["serve_sim_child", "--exact", "--ignored", "--nocapture"])
         .env("PILE_ROS2_DOMAIN", domain.to_string())
@@ -211,6 +212,21 @@ fn serve_sim_over_loopback_matches_in_process() {
     let err = robot.try_push(&inside).unwrap_err();
     assert!(matches!(err, Ros2Error::AfterFailure(_)), "{err}");
     assert!(robot.failure().unwrap().contains("rejected"));
+
+    // A frame on a topic this robot does not listen to: a timeout naming what is missing.
+    let mut config = Ros2Config::serve_sim();
+    config.domain_id = Some(domain);
+    config.node_name = "pile_blind".into();
+    config.color_topic = "/nobody/publishes/this".into();
+    config.connect_timeout = Duration::from_secs(40);
+    config.image_timeout = Duration::from_secs(3);
+    let mut blind = Ros2Robot::connect(config).unwrap();
+    let err = blind.try_observe().unwrap_err();
+    assert!(
+        matches!(&err, Ros2Error::Timeout { what, .. } if what == "colour image"),
+        "{err}"
+    );
+    drop(blind);
 
     // serve-sim stops after its last request: nothing after the failure reached it.
     let status = wait_exit(&mut child, Duration::from_secs(30));
