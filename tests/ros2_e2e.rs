@@ -189,9 +189,9 @@ fn serve_sim_over_loopback_matches_in_process() {
     if let Outcome::Grasped(g) = &local[3].0 {
         eprintln!("grasp: {g:?}");
     }
-    for (i, ((l, _), (r, t))) in local.iter().zip(&remote).enumerate() {
+    for (i, ((l, lt), (r, rt))) in local.iter().zip(&remote).enumerate() {
         assert_same(l, r, i);
-        eprintln!("ros2 round trip, step {i} {:?}: {t:?}", script[i]);
+        eprintln!("step {i}: in-process {lt:?}, over DDS {rt:?}");
     }
 
     let outside = PushCommand {
