@@ -154,6 +154,7 @@ fn serve_sim_over_loopback_matches_in_process() {
     let mut sim = SimRobot::from_file(SCENE, Some(SEED)).unwrap();
     let script = script(&sim);
     let local = run(&mut sim, &script);
+    let local_elapsed = sim.elapsed();
     let sim_ws = sim.workspace();
     drop(sim);
 
@@ -180,6 +181,12 @@ fn serve_sim_over_loopback_matches_in_process() {
     config.image_timeout = Duration::from_secs(30);
     let mut robot = Ros2Robot::connect(config).unwrap();
     let remote = run(&mut robot, &script);
+    // The robot's clock over DDS is the simulated time, as in process.
+    assert!(
+        (robot.elapsed() - local_elapsed).abs() < 1e-6,
+        "{} vs {local_elapsed}",
+        robot.elapsed()
+    );
     // The script is not trivial: the push moves the pile.
     assert!(
         matches!(&local[1].0, Outcome::Pushed(r) if r.contact),

@@ -34,6 +34,7 @@ pub struct Ros2Robot {
     capture: Option<Client<CaptureRequest, CaptureResponse>>,
     failure: Option<String>,
     started: Instant,
+    robot_clock: f64,
     grasps: u32,
     captures: u32,
     last_motion_end: f64,
@@ -125,6 +126,7 @@ impl Ros2Robot {
             capture,
             failure: None,
             started: Instant::now(),
+            robot_clock: 0.0,
             grasps: 0,
             captures: 0,
             last_motion_end: f64::NEG_INFINITY,
@@ -184,6 +186,9 @@ impl Ros2Robot {
                 duration: r.duration,
             })
         });
+        if let Ok(p) = &r {
+            self.robot_clock += p.duration;
+        }
         self.last_motion_end = now_seconds();
         self.record(r)
     }
@@ -222,6 +227,9 @@ impl Ros2Robot {
                 duration: r.duration,
             })
         });
+        if let Ok(g) = &r {
+            self.robot_clock += g.duration;
+        }
         self.last_motion_end = now_seconds();
         self.record(r)
     }
@@ -256,6 +264,10 @@ impl Ros2Robot {
         ))?;
         if let Some(p) = cfg.camera_pose {
             obs.camera_pose = Some(p);
+        }
+        if self.capture.is_some() {
+            // An on-demand camera stamps frames with the robot's own clock.
+            self.robot_clock = obs.stamp;
         }
         Ok(obs)
     }
@@ -299,9 +311,15 @@ impl Robot for Ros2Robot {
         self.config.max_opening
     }
 
-    /// Wall time since [`Ros2Robot::connect`].
+    /// With a capture service, the robot's clock: the stamp of the last frame plus the
+    /// durations of the motions since (for `serve-sim`, the simulated robot time). Otherwise
+    /// wall time since [`Ros2Robot::connect`].
     fn elapsed(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
+        if self.capture.is_some() {
+            self.robot_clock
+        } else {
+            self.started.elapsed().as_secs_f64()
+        }
     }
 }
 
