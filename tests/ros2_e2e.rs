@@ -159,8 +159,9 @@ fn serve_sim_over_loopback_matches_in_process() {
     drop(sim);
 
     let domain = domain();
-    // One request per step, plus the goal that is rejected and a capture nobody sees.
-    let requests = script.len() + 2;
+    // One request per step, plus the goal that is rejected, a capture nobody sees and the
+    // frame of a robot that outlives serve-sim.
+    let requests = script.len() + 3;
     let child = Command::new(std::env::current_exe().unwrap())
         .args(["serve_sim_child", "--exact", "--ignored", "--nocapture"])
         .env("PILE_ROS2_DOMAIN", domain.to_string())
@@ -200,6 +201,15 @@ fn serve_sim_over_loopback_matches_in_process() {
         assert_same(l, r, i);
         eprintln!("step {i}: in-process {lt:?}, over DDS {rt:?}");
     }
+
+    // A second client, connected while serve-sim is up; it outlives serve-sim below.
+    let mut config = Ros2Config::serve_sim();
+    config.domain_id = Some(domain);
+    config.node_name = "pile_survivor".into();
+    config.connect_timeout = Duration::from_secs(5);
+    config.push_timeout = Duration::from_secs(3);
+    let mut survivor = Ros2Robot::connect(config).unwrap();
+    survivor.try_observe().expect("serve-sim is up");
 
     let outside = PushCommand {
         start: Point2::new(sim_ws.x_max + 0.05, 0.0),
@@ -241,6 +251,21 @@ fn serve_sim_over_loopback_matches_in_process() {
     let mut out = String::new();
     std::io::Read::read_to_string(child.0.stdout.as_mut().unwrap(), &mut out).unwrap();
     assert!(out.contains("serve-sim: done"), "{out}");
+
+    // The robot went away mid-episode: the next goal fails, bounded, and ends the episode.
+    let t = Instant::now();
+    let err = survivor.try_push(&inside).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Ros2Error::Timeout { .. } | Ros2Error::NotConnected { .. }
+        ),
+        "{err}"
+    );
+    eprintln!("after serve-sim stopped: {err} after {:?}", t.elapsed());
+    assert!(t.elapsed() < Duration::from_secs(15), "{:?}", t.elapsed());
+    let err = survivor.try_observe().unwrap_err();
+    assert!(matches!(err, Ros2Error::AfterFailure(_)), "{err}");
 
     // The robot is gone: the next episode fails within its connect timeout.
     let mut config = Ros2Config::serve_sim();
