@@ -7,6 +7,19 @@
 //! `GraspAndPlace` (interface package in `ros2/pile_msgs/`). Built on `ros2-client` (RustDDS),
 //! so no ROS installation is needed on pile's side; `ROS_DOMAIN_ID` is honoured.
 //!
+//! ```no_run
+//! use pile::robot::Robot;
+//! use pile::robot::ros2::{Ros2Config, Ros2Robot};
+//!
+//! // Against `pile serve-sim`: frames on request, the simulator's names.
+//! let mut robot = Ros2Robot::connect(Ros2Config::serve_sim())?;
+//! // The interaction loop only needs the trait.
+//! let robot: &mut dyn Robot = &mut robot;
+//! let frame = robot.observe()?;
+//! assert_eq!(frame.rgb.len(), (frame.intrinsics.width * frame.intrinsics.height) as usize);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! | file | concept |
 //! |---|---|
 //! | `config.rs` | names, QoS, timeouts, camera pose, workspace |
