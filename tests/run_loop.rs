@@ -1,0 +1,207 @@
+//! The interaction loop end to end on the simulator: complete traces of the shipped
+//! strategies (snapshots), run-time failures, a student's strategy, the CLI.
+
+mod common;
+
+use std::process::Command;
+
+use pile::eval::Interpreter;
+use pile::framework::{EpisodeOptions, Event, MemorySink, run_episode, trace};
+use pile::robot::sim::{Scene, SimRobot};
+
+/// The demo pile at 320 x 240 (fast, and enough for the loop).
+fn demo(seed: u64) -> SimRobot {
+    let mut scene = Scene::load("scenes/demo.toml").unwrap();
+    scene.seed = seed;
+    scene.camera.downscale = 2;
+    SimRobot::new(scene).unwrap()
+}
+
+fn episode(file: &str, seed: u64, max_cycles: u32) -> (Vec<Event>, pile::framework::EpisodeResult) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let program = common::program(file, &text);
+    let interp = Interpreter::new(&program, &program.strategies[0].name).unwrap();
+    let mut options = EpisodeOptions::for_strategy(&interp, seed);
+    options.max_cycles = max_cycles;
+    let mut robot = demo(seed);
+    let mut sink = MemorySink::default();
+    let result = run_episode(&interp, &mut robot, &options, "demo", &mut sink, &mut ()).unwrap();
+    (sink.events, result)
+}
+
+fn text(events: &[Event]) -> String {
+    events.iter().map(trace::render).collect()
+}
+
+#[test]
+fn traces_of_the_shipped_strategies() {
+    for (file, cycles) in [
+        ("strategies/grasp_only.pile", 12),
+        ("strategies/fixed.pile", 30),
+        ("strategies/adaptive.pile", 40),
+        ("strategies/shape_based.pile", 40),
+    ] {
+        let (events, result) = episode(file, 1, cycles);
+        let s = &result.summary;
+        // Every grasp is scored, counts add up, and the trace ends with the summary.
+        assert_eq!(s.grasp_attempts as usize, result.grasps.len(), "{file}");
+        let o = &s.outcomes;
+        assert_eq!(
+            o.single + o.lucky + o.cluttered + o.multiple + o.empty_single + o.empty_multiple,
+            s.grasp_attempts
+        );
+        assert!(
+            s.counted <= s.grasp_attempts && s.items == 5,
+            "{file}: {s:?}"
+        );
+        assert!(matches!(events.last(), Some(Event::End { .. })), "{file}");
+        assert_ne!(s.end, "error", "{file}:\n{}", text(&events));
+        if file.contains("grasp_only") {
+            assert_eq!(s.pushes, 0, "grasping only never pushes");
+        }
+        let name = file
+            .trim_start_matches("strategies/")
+            .trim_end_matches(".pile");
+        insta::assert_snapshot!(format!("trace_{name}"), text(&events));
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trace() {
+    let (a, _) = episode("strategies/adaptive.pile", 2, 8);
+    let (b, _) = episode("strategies/adaptive.pile", 2, 8);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn a_clause_that_fails_at_run_time_ends_the_episode_with_a_diagnostic() {
+    let dir = std::env::temp_dir().join(format!("pile-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let strategy = dir.join("broken.pile");
+    std::fs::write(
+        &strategy,
+        "use std.targets.smallest_footprint
+         strategy broken {
+             incomplete when scene.units.count > 0
+             keep target when last.matched and target.pushes <= 10
+             select smallest_footprint(scene.units)
+             confident when target.pushes >= 2 and target.ratio / history.grasps > 6.0
+             complete grasp(target)
+             test push(target)
+         }",
+    )
+    .unwrap();
+    let trace_file = dir.join("trace.jsonl");
+    let out = Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args([
+            "run",
+            strategy.to_str().unwrap(),
+            "--scene",
+            "scenes/demo.toml",
+            "--downscale",
+            "2",
+            "--json",
+        ])
+        .args(["--trace", trace_file.to_str().unwrap()])
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["end"], "error");
+    // The pushes before the failing division are in the trace and in the summary.
+    let pushes_before = summary["pushes"].as_u64().unwrap();
+    assert!(pushes_before >= 2, "{summary}");
+    let events: Vec<Event> = std::fs::read_to_string(&trace_file)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let error = events.iter().find_map(|e| match e {
+        Event::Error { code, message, .. } => Some((code.clone(), message.clone())),
+        _ => None,
+    });
+    let (code, message) = error.expect("an error event");
+    assert_eq!(code.as_deref(), Some("pile::run::division_by_zero"));
+    assert!(message.contains("broken.pile:6:"), "{message}");
+    assert!(matches!(events.last(), Some(Event::End { .. })));
+    let pushes = events
+        .iter()
+        .filter(|e| matches!(e, Event::Evaluate { .. }))
+        .count();
+    assert_eq!(pushes as u64, pushes_before);
+}
+
+#[test]
+fn a_student_strategy_runs_without_recompiling() {
+    let out = Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args([
+            "run",
+            "examples/strategies/largest_first.pile",
+            "--scene",
+            "scenes/demo.toml",
+        ])
+        .args([
+            "--seed",
+            "3",
+            "--downscale",
+            "2",
+            "--max-cycles",
+            "6",
+            "--json",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["items"], 5);
+    assert_eq!(summary["cycles"], 6);
+    assert_eq!(summary["end"], "cycle_limit");
+    for key in [
+        "single",
+        "lucky",
+        "cluttered",
+        "multiple",
+        "empty_single",
+        "empty_multiple",
+        "lost",
+    ] {
+        assert!(summary["outcomes"][key].is_u64(), "{key}");
+    }
+}
+
+#[test]
+fn run_writes_pictures_of_every_decision_and_the_arrangement() {
+    let dir = std::env::temp_dir().join(format!("pile-images-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args([
+            "run",
+            "strategies/grasp_only.pile",
+            "--scene",
+            "scenes/demo.toml",
+            "--downscale",
+            "2",
+        ])
+        .args([
+            "--max-cycles",
+            "2",
+            "--quiet",
+            "--images",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in [
+        "cycle_001.png",
+        "cycle_002.png",
+        "final.png",
+        "arrangement.png",
+    ] {
+        assert!(dir.join(name).is_file(), "{name}");
+    }
+}
