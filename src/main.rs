@@ -67,6 +67,30 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
     },
+    /// The spatial units of one observation (PCD, PCL grabber xml, or TOML frame).
+    Perceive {
+        /// The observation file.
+        input: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write a picture with each unit coloured.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The evidence of a motion between two observations of one camera.
+    Compare {
+        /// The observation before.
+        before: PathBuf,
+        /// The observation after.
+        after: PathBuf,
+        /// `all` (every valid point is one unit: scene or camera motion) or a unit id of BEFORE.
+        #[arg(long, default_value = "all")]
+        target: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide {
         /// The strategy file.
@@ -139,6 +163,20 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Run(args) => run::run(&args),
+        Command::Perceive { input, json, out } => report(pile::perception::cli::perceive(
+            &input,
+            json,
+            out.as_deref(),
+        )),
+        Command::Compare {
+            before,
+            after,
+            target,
+            json,
+        } => report(
+            pile::perception::cli::parse_target(&target)
+                .and_then(|t| pile::perception::cli::compare(&before, &after, t, json)),
+        ),
         Command::Demo { seed, out } => run::run(&RunArgs {
             file: PathBuf::from("strategies/adaptive.pile"),
             strategy: None,
@@ -174,6 +212,23 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             Err(code) => code,
         },
+    }
+}
+
+/// Prints a command's output, or its error naming the file and the problem.
+fn report(result: Result<String, pile::perception::PerceptionError>) -> ExitCode {
+    match result {
+        Ok(text) => {
+            print!("{text}");
+            if !text.ends_with('\n') {
+                println!();
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
