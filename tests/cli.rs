@@ -271,11 +271,26 @@ fn perceive_and_compare_on_recorded_data() {
     assert!(out.status.success(), "{}", stderr(&out));
     let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     let units = json["units"].as_array().unwrap();
-    assert!(units.iter().filter(|u| u["points"].as_u64().unwrap() >= 10_000).count() >= 3, "{json}");
-    let out = pile(&["compare", milk.to_str().unwrap(), milk.to_str().unwrap(), "--json"]);
+    assert!(
+        units
+            .iter()
+            .filter(|u| u["points"].as_u64().unwrap() >= 10_000)
+            .count()
+            >= 3,
+        "{json}"
+    );
+    let out = pile(&[
+        "compare",
+        milk.to_str().unwrap(),
+        milk.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
-    assert!(json.get("topology").is_some() && json.get("likelihood_ratio").is_some(), "{json}");
+    assert!(
+        json.get("topology").is_some() && json.get("likelihood_ratio").is_some(),
+        "{json}"
+    );
     let out = pile(&["perceive", "no/such.pcd"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("no/such.pcd"), "{}", stderr(&out));

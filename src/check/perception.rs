@@ -137,19 +137,18 @@ impl Checker {
                 );
                 continue;
             }
-            if option.ty == Type::Count {
-                if let Some(Literal::Number(v)) = literal_value {
-                    if v < 1.0 || v.fract() != 0.0 {
-                        self.error(
-                            file,
-                            CheckError::BadCount {
-                                what: format!("option `{}`", option.name),
-                                span: value.span.into(),
-                            },
-                        );
-                        continue;
-                    }
-                }
+            if option.ty == Type::Count
+                && let Some(Literal::Number(v)) = literal_value
+                && (v < 1.0 || v.fract() != 0.0)
+            {
+                self.error(
+                    file,
+                    CheckError::BadCount {
+                        what: format!("option `{}`", option.name),
+                        span: value.span.into(),
+                    },
+                );
+                continue;
             }
             values[index].1 = resolved;
         }

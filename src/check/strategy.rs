@@ -218,11 +218,11 @@ impl Checker {
             match k {
                 ClauseKind::Param { .. } | ClauseKind::Let { .. } => {}
                 ClauseKind::Perception { module: m, options } => {
-                    if let Some(p) = self.perception(file, m, options, &params) {
-                        if is_first {
-                            perception = p;
-                            perception_span = Some(c.keyword.to(m.span));
-                        }
+                    if let Some(p) = self.perception(file, m, options, &params)
+                        && is_first
+                    {
+                        perception = p;
+                        perception_span = Some(c.keyword.to(m.span));
                     }
                 }
                 ClauseKind::Incomplete(e) | ClauseKind::Done(e) => {
@@ -252,17 +252,17 @@ impl Checker {
             }
         }
 
-        if perception.kind == PerceptionKind::None {
-            if let (Some((query, span)), Some(p)) = (evidence.first(), perception_span) {
-                self.error(
-                    file,
-                    CheckError::NeedsPerception {
-                        query: query.clone(),
-                        span: (*span).into(),
-                        perception: p.into(),
-                    },
-                );
-            }
+        if perception.kind == PerceptionKind::None
+            && let (Some((query, span)), Some(p)) = (evidence.first(), perception_span)
+        {
+            self.error(
+                file,
+                CheckError::NeedsPerception {
+                    query: query.clone(),
+                    span: (*span).into(),
+                    perception: p.into(),
+                },
+            );
         }
 
         let always_confident = confident

@@ -281,10 +281,11 @@ impl Ros2Robot {
 
     /// Remembers the first failure; local refusals ([`Ros2Error::Robot`]) are not failures.
     fn record<T>(&mut self, r: Result<T, Ros2Error>) -> Result<T, Ros2Error> {
-        if let Err(e) = &r {
-            if !matches!(e, Ros2Error::Robot(_)) && self.failure.is_none() {
-                self.failure = Some(e.to_string());
-            }
+        if let Err(e) = &r
+            && !matches!(e, Ros2Error::Robot(_))
+            && self.failure.is_none()
+        {
+            self.failure = Some(e.to_string());
         }
         r
     }

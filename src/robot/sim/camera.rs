@@ -254,11 +254,11 @@ fn shade_pixel<'a>(
             break;
         }
         let ray = Ray::new(it.inverse * origin, it.inverse.rotation * dir);
-        if let Some(hit) = it.mesh.bvh.cast_local_ray_and_get_normal(&ray, best, true) {
-            if hit.time_of_impact < best {
-                best = hit.time_of_impact;
-                hit_item = Some((it, ray, hit.subshape as usize));
-            }
+        if let Some(hit) = it.mesh.bvh.cast_local_ray_and_get_normal(&ray, best, true)
+            && hit.time_of_impact < best
+        {
+            best = hit.time_of_impact;
+            hit_item = Some((it, ray, hit.subshape as usize));
         }
     }
     if let Some((it, ray, tri)) = hit_item {

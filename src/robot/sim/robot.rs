@@ -352,10 +352,10 @@ impl GroundTruth for SimRobot {
         };
         let mut counts = std::collections::BTreeMap::<u16, usize>::new();
         for &p in pixels {
-            if let Some(&k) = ids.ids.get(p as usize) {
-                if k > 0 {
-                    *counts.entry(k - 1).or_default() += 1;
-                }
+            if let Some(&k) = ids.ids.get(p as usize)
+                && k > 0
+            {
+                *counts.entry(k - 1).or_default() += 1;
             }
         }
         let need = (pixels.len() as f64 * min_fraction).max(1.0);
