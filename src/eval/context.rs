@@ -119,6 +119,37 @@ pub struct ContextSnapshot {
     pub history: HistorySnapshot,
 }
 
+impl LastSnapshot {
+    /// The value of one `last` field (`None` for a symbol outside its family).
+    pub fn value(&self, attr: LastAttr) -> Option<Value> {
+        match attr {
+            LastAttr::Action => symbol(Family::ActionKind, &self.action),
+            LastAttr::Topology => symbol(Family::Topology, &self.topology),
+            LastAttr::Motion => symbol(Family::Motion, &self.motion),
+            LastAttr::Matched => Some(Value::Bool(self.matched)),
+            LastAttr::Removed => Some(Value::Bool(self.removed)),
+            LastAttr::Counted => Some(Value::Bool(self.counted)),
+            LastAttr::Ratio => Some(Value::Number(self.ratio)),
+            LastAttr::MatchFraction => Some(Value::Number(self.match_fraction)),
+            LastAttr::Translation => Some(Value::Number(self.translation)),
+            LastAttr::Rotation => Some(Value::Number(self.rotation)),
+        }
+    }
+}
+
+impl HistorySnapshot {
+    /// The value of one `history` field.
+    pub fn value(&self, attr: HistoryAttr) -> f64 {
+        f64::from(match attr {
+            HistoryAttr::Pushes => self.pushes,
+            HistoryAttr::Grasps => self.grasps,
+            HistoryAttr::Counted => self.counted,
+            HistoryAttr::Cycles => self.cycles,
+            HistoryAttr::Resets => self.resets,
+        })
+    }
+}
+
 impl ContextSnapshot {
     fn unit(&self, id: UnitId) -> Option<&UnitSnapshot> {
         self.units.iter().find(|u| u.id == id.0)
@@ -160,29 +191,10 @@ impl DecisionContext for ContextSnapshot {
     }
 
     fn last(&self, attr: LastAttr) -> Option<Value> {
-        let l = &self.last;
-        match attr {
-            LastAttr::Action => symbol(Family::ActionKind, &l.action),
-            LastAttr::Topology => symbol(Family::Topology, &l.topology),
-            LastAttr::Motion => symbol(Family::Motion, &l.motion),
-            LastAttr::Matched => Some(Value::Bool(l.matched)),
-            LastAttr::Removed => Some(Value::Bool(l.removed)),
-            LastAttr::Counted => Some(Value::Bool(l.counted)),
-            LastAttr::Ratio => Some(Value::Number(l.ratio)),
-            LastAttr::MatchFraction => Some(Value::Number(l.match_fraction)),
-            LastAttr::Translation => Some(Value::Number(l.translation)),
-            LastAttr::Rotation => Some(Value::Number(l.rotation)),
-        }
+        self.last.value(attr)
     }
 
     fn history(&self, attr: HistoryAttr) -> Option<f64> {
-        let h = &self.history;
-        Some(f64::from(match attr {
-            HistoryAttr::Pushes => h.pushes,
-            HistoryAttr::Grasps => h.grasps,
-            HistoryAttr::Counted => h.counted,
-            HistoryAttr::Cycles => h.cycles,
-            HistoryAttr::Resets => h.resets,
-        }))
+        Some(self.history.value(attr))
     }
 }

@@ -492,10 +492,7 @@ impl Run<'_, '_> {
                 target,
                 &self.options.evaluate.matching,
             );
-            Evidence {
-                topology,
-                ..no_evidence()
-            }
+            Evidence::none(topology)
         } else {
             let b = View {
                 observation: before.0,
@@ -515,8 +512,8 @@ impl Run<'_, '_> {
         };
         let translation = evidence.translation();
         let mut last = Last {
-            action: "push",
-            topology: topology_name(&evidence.topology),
+            action: "push".into(),
+            topology: topology_name(&evidence.topology).into(),
             matched: evidence.topology.after_unit().is_some(),
             removed: false,
             counted: false,
@@ -528,7 +525,8 @@ impl Run<'_, '_> {
                 None => "still",
                 Some((MotionClass::Small, _)) => "small",
                 Some((MotionClass::Large, _)) => "large",
-            },
+            }
+            .into(),
         };
         match (evidence.topology.after_unit(), self.tracked.as_mut()) {
             (Some(after_unit), Some(tracked)) => {
@@ -547,13 +545,13 @@ impl Run<'_, '_> {
         }
         let cumulative = self.tracked.as_ref().map_or(1.0, |t| t.ratio.ratio);
         let evaluation = EvaluationRow {
-            topology: last.topology.to_string(),
+            topology: last.topology.clone(),
             matched_unit: evidence.topology.after_unit().map(|u| u.0),
             translation,
             rotation_deg: evidence.rotation_deg(),
             match_fraction: evidence.best().map(|b| b.match_fraction),
             candidates: evidence.candidates.len() as u32,
-            motion: last.motion.to_string(),
+            motion: last.motion.clone(),
             ratio: last.ratio,
             cumulative_ratio: cumulative,
         };
@@ -571,13 +569,13 @@ impl Run<'_, '_> {
         target: perception::UnitId,
     ) {
         let mut last = Last {
-            action: "grasp",
+            action: "grasp".into(),
             counted,
             ..Last::default()
         };
         if counted {
             last.removed = true;
-            last.topology = "vanished";
+            last.topology = "vanished".into();
             self.tracked = None;
         } else {
             let topology = perception::matching::match_target(
@@ -586,7 +584,7 @@ impl Run<'_, '_> {
                 target,
                 &self.options.evaluate.matching,
             );
-            last.topology = topology_name(&topology);
+            last.topology = topology_name(&topology).into();
             match (topology.after_unit(), self.tracked.as_mut()) {
                 (Some(after_unit), Some(tracked)) => {
                     tracked.unit = after_unit;
@@ -611,18 +609,6 @@ fn topology_name(topology: &Topology) -> &'static str {
         Topology::Vanished => "vanished",
         Topology::Split { .. } => "split",
         Topology::Merged { .. } => "merged",
-    }
-}
-
-fn no_evidence() -> Evidence {
-    Evidence {
-        topology: Topology::Vanished,
-        candidates: Vec::new(),
-        best: None,
-        centroid: None,
-        features: (0, 0),
-        tracked_motion_px: None,
-        image_motion_px: None,
     }
 }
 

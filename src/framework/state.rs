@@ -3,8 +3,7 @@
 
 use nalgebra::Point2;
 
-use crate::builtins::{self, HistoryAttr, LastAttr, UnitAttr};
-use crate::check::types::Family;
+use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{DecisionContext, UnitId, Value};
 use crate::perception::{self, Accumulated, SceneState, SpatialUnit};
 use crate::planning::Footprint;
@@ -38,58 +37,12 @@ impl Tracked {
     }
 }
 
-/// The last action and what it did (the language's `last`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Last {
-    /// `none`, `push` or `grasp`.
-    pub action: &'static str,
-    /// `matched`, `vanished`, `split`, `merged` or `reset`.
-    pub topology: &'static str,
-    /// The target was found again.
-    pub matched: bool,
-    /// A grasp removed the target.
-    pub removed: bool,
-    /// The last grasp counted an item.
-    pub counted: bool,
-    /// This push's likelihood ratio (1 without evidence).
-    pub ratio: f64,
-    /// Match fraction of the best transform.
-    pub match_fraction: f64,
-    /// Translation of the best transform, m.
-    pub translation: f64,
-    /// Rotation of the best transform, rad.
-    pub rotation: f64,
-    /// `still`, `small` or `large`.
-    pub motion: &'static str,
-}
-
-impl Default for Last {
-    fn default() -> Last {
-        Last {
-            action: "none",
-            topology: "reset",
-            matched: false,
-            removed: false,
-            counted: false,
-            ratio: 1.0,
-            match_fraction: 0.0,
-            translation: 0.0,
-            rotation: 0.0,
-            motion: "still",
-        }
-    }
-}
+/// The last action and what it did (the language's `last`): the same record as a
+/// snapshot's.
+pub type Last = crate::eval::LastSnapshot;
 
 /// Episode counts (the language's `history`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-#[allow(missing_docs)]
-pub struct History {
-    pub pushes: u32,
-    pub grasps: u32,
-    pub counted: u32,
-    pub cycles: u32,
-    pub resets: u32,
-}
+pub type History = crate::eval::HistorySnapshot;
 
 /// A unit's footprint for planning.
 pub fn footprint(unit: &SpatialUnit) -> Footprint {
@@ -203,12 +156,6 @@ impl<'a> LoopContext<'a> {
     }
 }
 
-fn symbol(family: Family, name: &str) -> Option<Value> {
-    builtins::symbol(name)
-        .filter(|s| s.family == family)
-        .map(Value::Symbol)
-}
-
 impl DecisionContext for LoopContext<'_> {
     fn units(&self) -> Vec<UnitId> {
         self.scene.units.iter().map(|u| UnitId(u.id.0)).collect()
@@ -240,29 +187,10 @@ impl DecisionContext for LoopContext<'_> {
     }
 
     fn last(&self, attr: LastAttr) -> Option<Value> {
-        let l = self.last;
-        match attr {
-            LastAttr::Action => symbol(Family::ActionKind, l.action),
-            LastAttr::Topology => symbol(Family::Topology, l.topology),
-            LastAttr::Motion => symbol(Family::Motion, l.motion),
-            LastAttr::Matched => Some(Value::Bool(l.matched)),
-            LastAttr::Removed => Some(Value::Bool(l.removed)),
-            LastAttr::Counted => Some(Value::Bool(l.counted)),
-            LastAttr::Ratio => Some(Value::Number(l.ratio)),
-            LastAttr::MatchFraction => Some(Value::Number(l.match_fraction)),
-            LastAttr::Translation => Some(Value::Number(l.translation)),
-            LastAttr::Rotation => Some(Value::Number(l.rotation)),
-        }
+        self.last.value(attr)
     }
 
     fn history(&self, attr: HistoryAttr) -> Option<f64> {
-        let h = self.history;
-        Some(f64::from(match attr {
-            HistoryAttr::Pushes => h.pushes,
-            HistoryAttr::Grasps => h.grasps,
-            HistoryAttr::Counted => h.counted,
-            HistoryAttr::Cycles => h.cycles,
-            HistoryAttr::Resets => h.resets,
-        }))
+        Some(self.history.value(attr))
     }
 }

@@ -123,7 +123,8 @@ impl Evidence {
         Some(self.best()?.transform.rotation.angle().to_degrees())
     }
 
-    fn none(topology: Topology) -> Evidence {
+    /// No evidence: the topology alone.
+    pub fn none(topology: Topology) -> Evidence {
         Evidence {
             topology,
             candidates: Vec::new(),
