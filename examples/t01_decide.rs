@@ -65,7 +65,9 @@ impl DecisionContext for Toy {
     }
 }
 
-fn main() {
+/// The tutorial's episode, one line per cycle.
+pub fn run() -> Vec<String> {
+    let mut lines = Vec::new();
     let program = pile::check::check_source("adaptive.pile", pile::strategies::ADAPTIVE)
         .expect("the shipped strategy checks");
     let interp = Interpreter::new(&program, "adaptive").expect("strategy `adaptive`");
@@ -80,7 +82,7 @@ fn main() {
     for cycle in 1.. {
         match interp.decide(&toy).expect("decision") {
             Decision::Done => {
-                println!("cycle {cycle}: done");
+                lines.push(format!("cycle {cycle}: done"));
                 break;
             }
             Decision::Act {
@@ -91,10 +93,10 @@ fn main() {
             } => {
                 let how = if kept { "kept" } else { "new" };
                 let kind = if confident { "complete" } else { "test" };
-                println!(
+                lines.push(format!(
                     "cycle {cycle}: target {} ({how}), {kind}: {action:?}",
                     target.0
-                );
+                ));
                 if confident {
                     // The grasp lifted the unit: it leaves the table.
                     toy.areas.retain(|(id, _)| *id != target.0);
@@ -111,5 +113,12 @@ fn main() {
                 }
             }
         }
+    }
+    lines
+}
+
+fn main() {
+    for line in run() {
+        println!("{line}");
     }
 }

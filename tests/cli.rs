@@ -210,11 +210,12 @@ fn decide_rejects_a_bad_context_file_by_name() {
     assert!(err.contains("bad.json") && err.contains("aera"), "{err}");
 }
 
+#[allow(dead_code)]
+#[path = "../examples/t01_decide.rs"]
+mod t01_decide;
+
 #[test]
 fn tutorial_examples_print_their_expected_output() {
-    // `cargo test` builds the examples beside the test binaries: target/<profile>/examples.
-    let exe = std::env::current_exe().unwrap();
-    let examples = exe.parent().unwrap().parent().unwrap().join("examples");
     let source = std::fs::read_to_string("examples/t01_decide.rs").unwrap();
     let expected: Vec<&str> = source
         .lines()
@@ -224,11 +225,7 @@ fn tutorial_examples_print_their_expected_output() {
         .map(|l| l.trim_start_matches("//! "))
         .collect();
     assert!(expected.len() >= 3);
-    let out = Command::new(examples.join("t01_decide"))
-        .output()
-        .expect("examples are built by cargo test");
-    assert!(out.status.success());
-    assert_eq!(stdout(&out).lines().collect::<Vec<_>>(), expected);
+    assert_eq!(t01_decide::run(), expected);
 }
 
 #[test]
