@@ -11,6 +11,7 @@ use pile::check::{self, Program};
 use pile::diagnostic::Diagnostics;
 use pile::eval::{ContextSnapshot, Interpreter, Limits};
 
+mod experiment_cmd;
 mod run;
 
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
@@ -91,6 +92,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Fit the likelihood model from push sequences on simulated training piles (Fig. 7).
+    Train(experiment_cmd::TrainArgs),
+    /// Every strategy on every scene and seed: Table II, results files and figures.
+    Eval(experiment_cmd::EvalArgs),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide {
         /// The strategy file.
@@ -163,6 +168,8 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Run(args) => run::run(&args),
+        Command::Train(args) => experiment_cmd::train(&args),
+        Command::Eval(args) => experiment_cmd::eval(&args),
         Command::Perceive { input, json, out } => report(pile::perception::cli::perceive(
             &input,
             json,

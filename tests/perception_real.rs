@@ -142,7 +142,8 @@ fn grabber_pair_is_one_rigid_camera_motion() {
     let best = ev.best().expect("evidence");
     let (motion, tracked) = (ev.image_motion_px.unwrap(), ev.tracked_motion_px.unwrap());
     eprintln!("{ev:#?}");
-    // The data README says about 9 px; we measure 6.6 px from the transform and the tracks.
+    // The data README says "about 9 px"; the transform and the tracks give 6.6 px, which
+    // agrees with OpenCV's own global estimates (see the phase-correlation test below).
     assert!((5.0..12.0).contains(&motion), "image motion {motion} px");
     assert!(
         (motion - tracked).abs() < 1.5,
@@ -368,4 +369,47 @@ fn synthetic_pushes_of_the_real_carton_separate_rigid_from_cut_motion() {
     for (rigid, cut) in fractions {
         assert!(cut < rigid - 0.1, "rigid {rigid} cut {cut}");
     }
+}
+
+/// OpenCV's phase correlation of the whole grey images: a global image shift that knows
+/// nothing of our features, depth or RANSAC.
+fn phase_shift(a: &str, b: &str) -> Option<f64> {
+    use opencv::core::{CV_32F, Mat, no_array};
+    use opencv::prelude::*;
+    let dir = common::real_data("grabber pair")?;
+    let grey = |name: &str| {
+        let o = load_observation(&dir.join(name)).unwrap();
+        let g: Vec<f32> = o
+            .rgb
+            .iter()
+            .map(|c| 0.299 * f32::from(c[0]) + 0.587 * f32::from(c[1]) + 0.114 * f32::from(c[2]))
+            .collect();
+        let k = o.intrinsics;
+        let m = Mat::new_rows_cols_with_data(k.height as i32, k.width as i32, &g)
+            .unwrap()
+            .try_clone()
+            .unwrap();
+        assert_eq!(m.typ(), CV_32F);
+        m
+    };
+    let mut response = 0.0;
+    let shift =
+        opencv::imgproc::phase_correlate(&grey(a), &grey(b), &no_array(), Some(&mut response))
+            .unwrap();
+    eprintln!("phase correlation {shift:?}, response {response}");
+    Some(shift.x.hypot(shift.y))
+}
+
+#[test]
+fn grabber_image_motion_agrees_with_opencv_phase_correlation() {
+    let (Some(ev), Some(global)) = (compare_all(GRAB0, GRAB1), phase_shift(GRAB0, GRAB1)) else {
+        return;
+    };
+    let motion = ev.image_motion_px.unwrap();
+    // The camera rotated and translated, so a single image shift only approximates the
+    // per-point motion: agree within a quarter.
+    assert!(
+        (motion - global).abs() < 0.25 * global,
+        "our image motion {motion} px, phase correlation {global} px"
+    );
 }

@@ -43,6 +43,30 @@ pub struct LikelihoodModel {
     pub small: ClassHistograms,
     /// Histograms for large motions.
     pub large: ClassHistograms,
+    /// How the model was made, when `pile train` made it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub training: Option<TrainingRecord>,
+}
+
+/// What `pile train` records in the model file about its own run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrainingRecord {
+    /// The command line that made the model.
+    pub command: String,
+    /// Its seed.
+    pub seed: u64,
+    /// The training scene files.
+    pub scenes: Vec<String>,
+    /// Push sequences recorded.
+    pub sequences: u32,
+    /// Pushes with evidence the histograms were fitted from.
+    pub pushes: u32,
+    /// How many of them were on single items.
+    pub single_pushes: u32,
+    /// The decision threshold marked on the ROC curves.
+    pub threshold: f64,
+    /// Area under the ROC curve of the cumulative ratio after 1, 2, ... pushes.
+    pub auc: Vec<f64>,
 }
 
 /// One labelled training push: motion magnitude, match fraction, single item or not.
@@ -181,6 +205,7 @@ impl LikelihoodModel {
                 single: hist(false, true),
                 multiple: hist(false, false),
             },
+            training: None,
         };
         m.validate()?;
         Ok(m)

@@ -1,0 +1,60 @@
+//! Errors of training and evaluation.
+
+use std::path::PathBuf;
+
+/// Everything that can stop `pile train` or `pile eval`. A failure inside one episode is not
+/// an error: the episode ends with an `error` event and is reported like any other.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum ExperimentError {
+    /// A scene could not be loaded or built (the message names the file).
+    #[error(transparent)]
+    #[diagnostic(code(pile::experiment::scene))]
+    Sim(#[from] crate::robot::sim::SimError),
+    /// Perception failed on a training push.
+    #[error("perception: {0}")]
+    #[diagnostic(code(pile::experiment::perception))]
+    Perception(#[from] crate::perception::PerceptionError),
+    /// The simulated robot failed to observe.
+    #[error("robot: {0}")]
+    #[diagnostic(code(pile::experiment::robot))]
+    Robot(#[from] crate::robot::RobotError),
+    /// Training found nothing to fit.
+    #[error("no training data: {0}")]
+    #[diagnostic(
+        code(pile::experiment::no_training_data),
+        help("train on both single-item and multi-item piles (scenes/train_*.toml)")
+    )]
+    NoTrainingData(String),
+    /// An option out of range.
+    #[error("{0}")]
+    #[diagnostic(code(pile::experiment::option))]
+    BadOption(String),
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    #[diagnostic(code(pile::experiment::io))]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A results file or a plot is malformed.
+    #[error("{}: {problem}", path.display())]
+    #[diagnostic(code(pile::experiment::file))]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+impl ExperimentError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> ExperimentError {
+        ExperimentError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

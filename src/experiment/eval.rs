@@ -1,0 +1,265 @@
+//! Evaluation (paper Sec. VI): every strategy on every scene and seed, in parallel, each
+//! episode scored by ground truth; the results feed Table II, the CSV and JSON files and the
+//! figures (see `report` and `plots`).
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::error::ExperimentError;
+use super::{GraspRecord, Summary};
+use crate::eval::Interpreter;
+use crate::framework::{EpisodeOptions, JsonLines, MemorySink, TraceSink, run_episode};
+use crate::robot::sim::{Scene, SimRobot};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct EvalOptions {
+    /// Scene files.
+    pub scenes: Vec<PathBuf>,
+    /// Seeds; each scene is dropped and each episode run with each of them.
+    pub seeds: Vec<u64>,
+    /// Episodes run at once.
+    pub jobs: usize,
+    /// Most cycles per episode.
+    pub max_cycles: u32,
+    /// Camera downscale (1 = 640 x 480), or the scene's own.
+    pub downscale: Option<u32>,
+    /// Where to write each episode's JSON-lines trace and final arrangement picture
+    /// (`traces/` and `arrangements/` below it); `None` keeps nothing but the results.
+    pub out: Option<PathBuf>,
+}
+
+/// One episode's scored result, as `results.json` holds it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeRecord {
+    /// Strategy name.
+    pub strategy: String,
+    /// Scene name.
+    pub scene: String,
+    /// Seed of the pile drop and of the episode.
+    pub seed: u64,
+    /// The Table II rows, with the keys of `pile run --json`.
+    pub summary: Summary,
+    /// Every grasp with its Table I class.
+    pub grasps: Vec<GraspRecord>,
+    /// Wall time of the episode, seconds (not part of any table: it depends on the machine).
+    #[serde(default)]
+    pub wall_seconds: f64,
+}
+
+/// Every episode of an evaluation, in strategy, scene, seed order.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Results {
+    /// The episodes.
+    pub episodes: Vec<EpisodeRecord>,
+}
+
+impl Results {
+    /// Reads a `results.json`.
+    pub fn load(path: &Path) -> Result<Results, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| ExperimentError::BadFile {
+            path: path.to_path_buf(),
+            problem: e.to_string(),
+        })
+    }
+
+    /// Strategy names in first-seen order.
+    pub fn strategies(&self) -> Vec<&str> {
+        first_seen(self.episodes.iter().map(|e| e.strategy.as_str()))
+    }
+
+    /// Scene names in first-seen order.
+    pub fn scenes(&self) -> Vec<&str> {
+        first_seen(self.episodes.iter().map(|e| e.scene.as_str()))
+    }
+
+    /// The episodes of one strategy on one scene.
+    pub fn cell<'a>(
+        &'a self,
+        strategy: &'a str,
+        scene: &'a str,
+    ) -> impl Iterator<Item = &'a EpisodeRecord> + 'a {
+        self.episodes
+            .iter()
+            .filter(move |e| e.strategy == strategy && e.scene == scene)
+    }
+}
+
+fn first_seen<'a>(names: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut seen: Vec<&str> = Vec::new();
+    for n in names {
+        if !seen.contains(&n) {
+            seen.push(n);
+        }
+    }
+    seen
+}
+
+/// Parses a seed range: `A..B` (inclusive, like the CLI's `--seeds 1..5`) or one seed.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
+    let bad = || format!("`{text}` is not a seed range: write A..B (inclusive) or one seed");
+    let number = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
+    match text.split_once("..") {
+        Some((a, b)) => {
+            let b = b.strip_prefix('=').unwrap_or(b);
+            let (a, b) = (number(a)?, number(b)?);
+            if a > b {
+                return Err(format!("`{text}`: the first seed is above the last"));
+            }
+            if b - a >= 10_000 {
+                return Err(format!("`{text}`: more than 10000 seeds"));
+            }
+            Ok((a..=b).collect())
+        }
+        None => Ok(vec![number(text)?]),
+    }
+}
+
+/// Runs every strategy on every scene and seed. `progress` is called after each episode
+/// (from worker threads, in completion order); the results come back in plan order.
+pub fn run_all(
+    strategies: &[Interpreter<'_>],
+    options: &EvalOptions,
+    progress: &(dyn Fn(&EpisodeRecord) + Sync),
+) -> Result<Results, ExperimentError> {
+    let mut names: Vec<&str> = Vec::new();
+    for s in strategies {
+        let name = s.strategy().name.as_str();
+        if names.contains(&name) {
+            return Err(ExperimentError::BadOption(format!(
+                "two strategies are named `{name}`: each column of the table needs its own name"
+            )));
+        }
+        names.push(name);
+    }
+    if options.seeds.is_empty() {
+        return Err(ExperimentError::BadOption("no seeds given".into()));
+    }
+    if let Some(d) = options.downscale
+        && ![1, 2, 4].contains(&d)
+    {
+        return Err(ExperimentError::BadOption(format!(
+            "downscale must be 1, 2 or 4, not {d}"
+        )));
+    }
+    // Every scene must load before the first episode starts.
+    let scenes = options
+        .scenes
+        .iter()
+        .map(Scene::load)
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(out) = &options.out {
+        for dir in ["traces", "arrangements"] {
+            let d = out.join(dir);
+            std::fs::create_dir_all(&d).map_err(|e| ExperimentError::io(&d, e))?;
+        }
+    }
+    let mut plan = Vec::new();
+    for s in strategies {
+        for scene in &scenes {
+            for &seed in &options.seeds {
+                plan.push((s, scene, seed));
+            }
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| ExperimentError::BadOption(format!("thread pool: {e}")))?;
+    let episodes = pool.install(|| {
+        plan.par_iter()
+            .map(|&(interp, scene, seed)| {
+                let record = run_one(interp, scene, seed, options)?;
+                progress(&record);
+                Ok(record)
+            })
+            .collect::<Result<Vec<_>, ExperimentError>>()
+    })?;
+    Ok(Results { episodes })
+}
+
+/// One episode: the scene dropped with `seed`, the strategy run on it to the end.
+pub fn run_one(
+    interp: &Interpreter<'_>,
+    scene: &Scene,
+    seed: u64,
+    options: &EvalOptions,
+) -> Result<EpisodeRecord, ExperimentError> {
+    let start = Instant::now();
+    let mut scene = scene.clone();
+    scene.seed = seed;
+    if let Some(d) = options.downscale {
+        scene.camera.downscale = d;
+    }
+    let scene_name = scene.name.clone();
+    let strategy = interp.strategy().name.clone();
+    let mut robot = SimRobot::new(scene)?;
+    let mut episode = EpisodeOptions::for_strategy(interp, seed);
+    episode.max_cycles = options.max_cycles;
+    let stem = format!("{strategy}-{scene_name}-{seed}");
+    let result = match &options.out {
+        Some(out) => {
+            let path = out.join("traces").join(format!("{stem}.jsonl"));
+            let file = File::create(&path).map_err(|e| ExperimentError::io(&path, e))?;
+            let mut sink = JsonLines::new(BufWriter::new(file));
+            run(interp, &mut robot, &episode, &scene_name, &mut sink)
+                .map_err(|e| ExperimentError::io(&path, e))?
+        }
+        None => run(
+            interp,
+            &mut robot,
+            &episode,
+            &scene_name,
+            &mut MemorySink::default(),
+        )
+        .map_err(|e| ExperimentError::io("(trace)", e))?,
+    };
+    if let Some(out) = &options.out {
+        let path = out.join("arrangements").join(format!("{stem}.png"));
+        robot
+            .render_arrangement()
+            .save(&path)
+            .map_err(|e| ExperimentError::BadFile {
+                path: path.clone(),
+                problem: e.to_string(),
+            })?;
+    }
+    Ok(EpisodeRecord {
+        strategy,
+        scene: scene_name,
+        seed,
+        summary: result.summary,
+        grasps: result.grasps,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+fn run(
+    interp: &Interpreter<'_>,
+    robot: &mut SimRobot,
+    options: &EpisodeOptions,
+    scene: &str,
+    sink: &mut dyn TraceSink,
+) -> std::io::Result<crate::framework::EpisodeResult> {
+    run_episode(interp, robot, options, scene, sink, &mut ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_ranges_are_inclusive_and_checked() {
+        assert_eq!(parse_seeds("1..5").unwrap(), vec![1, 2, 3, 4, 5]);
+        assert_eq!(parse_seeds("3..=4").unwrap(), vec![3, 4]);
+        assert_eq!(parse_seeds("7").unwrap(), vec![7]);
+        assert!(parse_seeds("5..1").unwrap_err().contains("above"));
+        assert!(parse_seeds("a..b").unwrap_err().contains("A..B"));
+        assert!(parse_seeds("0..20000").is_err());
+    }
+}
