@@ -9,6 +9,7 @@ use pile::check::Program;
 use pile::eval::Interpreter;
 use pile::experiment::plots::{self, Bars};
 use pile::experiment::{self, EvalOptions, ExperimentError, TrainOptions, report, train};
+use pile::perception::LikelihoodModel;
 
 use super::load;
 
@@ -63,6 +64,9 @@ pub(super) struct EvalArgs {
     /// Camera downscale (1 = 640 x 480).
     #[arg(long)]
     downscale: Option<u32>,
+    /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Output directory: table2.md, results.csv, results.json, figures, traces.
     #[arg(long)]
     out: PathBuf,
@@ -223,7 +227,15 @@ pub(super) fn eval(args: &EvalArgs) -> ExitCode {
         eprintln!("error: the strategy files hold no strategy");
         return ExitCode::from(2);
     }
+    let model = match &args.model {
+        Some(path) => match LikelihoodModel::load(path) {
+            Ok(m) => Some(m),
+            Err(e) => return fail(&e),
+        },
+        None => None,
+    };
     let options = EvalOptions {
+        model,
         scenes: args.scenes.clone(),
         seeds,
         jobs: args.jobs.unwrap_or_else(cores),
@@ -255,7 +267,18 @@ fn try_eval(
     progress.finish_and_clear();
     let results = results?;
     let table = report::table2(&results);
-    write(&out.join("table2.md"), &table)?;
+    let seeds = &options.seeds;
+    let document = format!(
+        "# Table II, simulated\n\nMade by `{}`.\n\nCounts are means per episode over {} seed{} \
+         ({}..{}); rates are pooled over every grasp or item of a column; a strategy's total is \
+         one run of every scene. Time is simulated robot time.\n\n{table}",
+        command_line(),
+        seeds.len(),
+        if seeds.len() == 1 { "" } else { "s" },
+        seeds[0],
+        seeds[seeds.len() - 1],
+    );
+    write(&out.join("table2.md"), &document)?;
     write(&out.join("results.csv"), &report::csv(&results))?;
     write(&out.join("results.json"), &report::json(&results))?;
     let strategies = results.strategies();

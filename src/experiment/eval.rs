@@ -13,6 +13,7 @@ use super::error::ExperimentError;
 use super::{GraspRecord, Summary};
 use crate::eval::Interpreter;
 use crate::framework::{EpisodeOptions, JsonLines, MemorySink, TraceSink, run_episode};
+use crate::perception::LikelihoodModel;
 use crate::robot::sim::{Scene, SimRobot};
 
 /// What to run.
@@ -28,6 +29,8 @@ pub struct EvalOptions {
     pub max_cycles: u32,
     /// Camera downscale (1 = 640 x 480), or the scene's own.
     pub downscale: Option<u32>,
+    /// The likelihood model (default: the shipped `models/likelihood.toml`).
+    pub model: Option<LikelihoodModel>,
     /// Where to write each episode's JSON-lines trace and final arrangement picture
     /// (`traces/` and `arrangements/` below it); `None` keeps nothing but the results.
     pub out: Option<PathBuf>,
@@ -201,6 +204,9 @@ pub fn run_one(
     let mut robot = SimRobot::new(scene)?;
     let mut episode = EpisodeOptions::for_strategy(interp, seed);
     episode.max_cycles = options.max_cycles;
+    if let Some(m) = &options.model {
+        episode.model = m.clone();
+    }
     let stem = format!("{strategy}-{scene_name}-{seed}");
     let result = match &options.out {
         Some(out) => {
