@@ -1,4 +1,5 @@
-//! Fits `models/likelihood.toml` from synthetic pushes of real recorded clouds.
+//! Fits a likelihood model from synthetic pushes of real recorded clouds: a comparison for
+//! the shipped `models/likelihood.toml`, which `pile train` fits from simulated pushes.
 //!
 //! For every object unit of the milk and mug scenes (real Kinect / stereo data), a seeded
 //! series of pushes is synthesised with `perception::synth::move_unit`:
@@ -11,8 +12,8 @@
 //! Each push is evaluated with the sparse module and the best transform's translation and
 //! match fraction are histogrammed. Prints the TOML model on stdout.
 //!
-//! `cargo run --release --example fit_likelihood > models/likelihood.toml` (then restore
-//! the header comment).
+//! `cargo run --release --example fit_likelihood > out/real_clouds.toml`, then for example
+//! `pile eval --model out/real_clouds.toml ...`.
 
 use nalgebra::Vector3;
 use pile::perception::likelihood::TrainingPush;

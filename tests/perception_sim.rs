@@ -1,6 +1,8 @@
-//! Perception on rendered pushes (tests/common's ray-cast boxes with Kinect-like depth noise;
-//! the real simulator is not in this branch yet): a single item moves rigidly, two items shift against each other,
-//! a pile splits, a textureless item needs the shape-based module.
+//! Perception on rendered pushes with exactly known geometry (tests/common's ray-cast boxes
+//! with Kinect-like depth noise): a single item moves rigidly, two items shift against each
+//! other, a pile splits, a textureless item needs the shape-based module. The same claims on
+//! pushes in the physics simulator, judged by its ground truth, are in
+//! `tests/perception_simulator.rs`.
 
 mod common;
 
