@@ -75,7 +75,7 @@ impl Default for TrainOptions {
         TrainOptions {
             scenes: TRAINING_SCENES.iter().map(PathBuf::from).collect(),
             seed: 2012,
-            repeats: 4,
+            repeats: 8,
             pushes: (5, 12),
             bins: 10,
             small_motion_max: 0.01,
