@@ -87,9 +87,8 @@ fn eval_runs_two_strategies_on_one_scene_and_agrees_with_pile_run() {
         assert!(last.lines().last().unwrap().contains("\"end\""), "{last}");
     }
     let table = std::fs::read_to_string(dir.join("table2.md")).unwrap();
-    assert!(
-        table.starts_with("|  |  | grasp_only<br>demo | grasp_only<br>total | adaptive<br>demo")
-    );
+    assert!(table.starts_with("# Table II"), "{table}");
+    assert!(table.contains("|  |  | grasp_only<br>demo | grasp_only<br>total | adaptive<br>demo"));
     let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3);
     for fig in ["singulation", "pushes_per_item"] {
