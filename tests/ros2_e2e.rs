@@ -32,9 +32,10 @@ enum Outcome {
     Grasped(GraspReport),
 }
 
-/// A per-process domain id, so that parallel test runs do not see each other.
+/// A per-process domain id, so that parallel test runs do not see each other (100..160;
+/// the other ROS 2 tests use 160..230).
 fn domain() -> u16 {
-    (100 + std::process::id() % 120) as u16
+    (100 + std::process::id() % 60) as u16
 }
 
 /// Observe, push through the pile, observe, grasp at the item nearest the centre, observe.
@@ -208,6 +209,7 @@ fn serve_sim_over_loopback_matches_in_process() {
     config.node_name = "pile_survivor".into();
     config.connect_timeout = Duration::from_secs(5);
     config.push_timeout = Duration::from_secs(3);
+    config.cancel_timeout = Duration::from_secs(2);
     let mut survivor = Ros2Robot::connect(config).unwrap();
     survivor.try_observe().expect("serve-sim is up");
 
@@ -258,7 +260,7 @@ fn serve_sim_over_loopback_matches_in_process() {
     assert!(
         matches!(
             err,
-            Ros2Error::Timeout { .. } | Ros2Error::NotConnected { .. }
+            Ros2Error::GoalTimeout { .. } | Ros2Error::NotConnected { .. }
         ),
         "{err}"
     );

@@ -3,14 +3,15 @@
 
 use std::time::{Duration, Instant};
 
-use ros2_client::action::ActionClient;
-use ros2_client::action_msgs::GoalStatusEnum;
 use std::future::Future;
 
+use ros2_client::action::{ActionClient, GoalId, SendGoalRequest};
+use ros2_client::action_msgs::GoalStatusEnum;
+use ros2_client::builtin_interfaces::Time;
 use ros2_client::{Client, Message};
 
-use super::Ros2Error;
 use super::node::{SpunNode, service_topics, within};
+use super::{CancelOutcome, Ros2Error};
 
 /// A result with `success = false` is a failure of `action`.
 pub fn check_success(action: &'static str, success: bool, message: &str) -> Result<(), Ros2Error> {
@@ -25,14 +26,26 @@ pub fn check_success(action: &'static str, success: bool, message: &str) -> Resu
     }
 }
 
+/// How long one goal may take at each stage.
+#[derive(Debug, Clone, Copy)]
+pub struct GoalLimits {
+    /// Waiting for the action server to appear.
+    pub connect: Duration,
+    /// From sending the goal to its result.
+    pub timeout: Duration,
+    /// Waiting for the answer to the cancel request after a timeout.
+    pub cancel: Duration,
+}
+
 /// Sends one goal and waits for its result: connect, goal response and result each bounded.
+/// When the goal response or the result does not come in time, asks the robot to cancel the
+/// goal (it may have been accepted) before reporting [`Ros2Error::GoalTimeout`].
 pub async fn run_goal<G, R, F>(
     sn: &SpunNode,
     client: &ActionClient<G, R, F>,
     goal: G,
     (action, action_name): (&'static str, &str),
-    connect: Duration,
-    timeout: Duration,
+    limits: GoalLimits,
 ) -> Result<R, Ros2Error>
 where
     G: Message + Clone + 'static,
@@ -48,33 +61,43 @@ where
         format!("{action_name}/_action/send_goal"),
         format!("{action_name}/_action/get_result"),
     ];
-    if !await_server(sn, &services, ready, connect).await {
+    if !await_server(sn, &services, ready, limits.connect).await {
         return Err(Ros2Error::NotConnected {
             what: "action server",
             name: action_name.to_string(),
             domain: node.domain_id(),
-            waited: connect,
+            waited: limits.connect,
         });
     }
+    let timeout = limits.timeout;
     let start = Instant::now();
-    let (goal_id, response) = within(timeout, client.async_send_goal(goal))
-        .await
-        .ok_or_else(|| Ros2Error::Timeout {
-            what: format!("{action} goal response"),
+    // The goal id is chosen here, not inside ros2-client, so that a goal whose response is
+    // lost can still be cancelled.
+    let goal_id = GoalId::new_random();
+    let request = SendGoalRequest { goal_id, goal };
+    let Some(response) = within(timeout, client.goal_client().async_call_service(request)).await
+    else {
+        return Err(Ros2Error::GoalTimeout {
+            action,
+            stage: "goal response",
             waited: timeout,
-        })?
-        .map_err(Ros2Error::comm)?;
+            cancel: cancel(client, goal_id, limits.cancel).await,
+        });
+    };
+    let response = response.map_err(Ros2Error::comm)?;
     if !response.accepted {
         return Err(Ros2Error::Rejected { action });
     }
     let left = timeout.saturating_sub(start.elapsed());
-    let (status, result) = within(left, client.async_request_result(goal_id))
-        .await
-        .ok_or_else(|| Ros2Error::Timeout {
-            what: format!("{action} result"),
+    let Some(result) = within(left, client.async_request_result(goal_id)).await else {
+        return Err(Ros2Error::GoalTimeout {
+            action,
+            stage: "result",
             waited: timeout,
-        })?
-        .map_err(Ros2Error::comm)?;
+            cancel: cancel(client, goal_id, limits.cancel).await,
+        });
+    };
+    let (status, result) = result.map_err(Ros2Error::comm)?;
     if status != GoalStatusEnum::Succeeded {
         return Err(Ros2Error::Failed {
             action,
@@ -83,6 +106,27 @@ where
         });
     }
     Ok(result)
+}
+
+/// Asks the robot to cancel `goal_id` and waits up to `limit` for the answer.
+async fn cancel<G, R, F>(
+    client: &ActionClient<G, R, F>,
+    goal_id: GoalId,
+    limit: Duration,
+) -> CancelOutcome
+where
+    G: Message + Clone + 'static,
+    R: Message + Clone + 'static,
+    F: Message + 'static,
+{
+    match within(limit, client.async_cancel_goal(goal_id, Time::ZERO)).await {
+        None => CancelOutcome::NoAnswer(limit),
+        Some(Err(e)) => CancelOutcome::Failed(format!("{e:?}")),
+        Some(Ok(r)) if r.goals_canceling.iter().any(|g| g.goal_id == goal_id) => {
+            CancelOutcome::Accepted
+        }
+        Some(Ok(r)) => CancelOutcome::Refused(format!("{:?}", r.return_code)),
+    }
 }
 
 /// Calls a service once, with a bounded wait for the server and for the reply.

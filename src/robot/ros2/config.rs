@@ -51,6 +51,9 @@ pub struct Ros2Config {
     pub push_timeout: Duration,
     /// How long a grasp-and-place may take.
     pub grasp_timeout: Duration,
+    /// After a goal timed out: how long to wait for the answer to the cancel request that pile
+    /// sends before it reports the timeout.
+    pub cancel_timeout: Duration,
 }
 
 impl Ros2Config {
@@ -76,6 +79,7 @@ impl Ros2Config {
             pair_tolerance: Duration::from_millis(40),
             push_timeout: Duration::from_secs(60),
             grasp_timeout: Duration::from_secs(120),
+            cancel_timeout: Duration::from_secs(5),
         }
     }
 

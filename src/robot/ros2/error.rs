@@ -33,6 +33,19 @@ pub enum Ros2Error {
         /// How long.
         waited: Duration,
     },
+    /// An accepted (or possibly accepted) goal did not finish in time. Before reporting it,
+    /// pile asked the robot to cancel the goal; `cancel` says how that went.
+    #[error("{action} {stage} timed out after {waited:?}; {cancel}")]
+    GoalTimeout {
+        /// "push" or "grasp_and_place".
+        action: &'static str,
+        /// "goal response" or "result".
+        stage: &'static str,
+        /// How long pile waited.
+        waited: Duration,
+        /// The answer to the cancel request.
+        cancel: CancelOutcome,
+    },
     /// The robot refused the goal.
     #[error("the robot rejected the {action} goal")]
     Rejected {
@@ -69,9 +82,41 @@ pub enum Ros2Error {
     /// The command was refused locally (workspace guard, malformed), before anything was sent.
     #[error(transparent)]
     Robot(#[from] crate::robot::RobotError),
+    /// A robot configuration file could not be used.
+    #[error("{file}: {message}")]
+    Config {
+        /// The file.
+        file: String,
+        /// What is wrong, naming the key.
+        message: String,
+    },
     /// The simulator behind `serve-sim` failed to load.
     #[error(transparent)]
     Sim(#[from] crate::robot::sim::SimError),
+}
+
+/// What became of the cancel request pile sends after a goal timed out.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CancelOutcome {
+    /// The robot accepted it: the goal is being cancelled.
+    Accepted,
+    /// The robot answered but cancels nothing (unknown or finished goal, or it refuses).
+    Refused(String),
+    /// No answer in time (the robot may be gone).
+    NoAnswer(Duration),
+    /// The request could not be sent.
+    Failed(String),
+}
+
+impl std::fmt::Display for CancelOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CancelOutcome::Accepted => write!(f, "the robot accepted the cancel request"),
+            CancelOutcome::Refused(why) => write!(f, "the robot refused to cancel it ({why})"),
+            CancelOutcome::NoAnswer(d) => write!(f, "the cancel request got no answer in {d:?}"),
+            CancelOutcome::Failed(e) => write!(f, "the cancel request could not be sent: {e}"),
+        }
+    }
 }
 
 impl Ros2Error {

@@ -23,6 +23,7 @@
 //! | file | concept |
 //! |---|---|
 //! | `config.rs` | names, QoS, timeouts, camera pose, workspace |
+//! | `config_file.rs` | the same from a TOML robot configuration file |
 //! | `msgs.rs` | the wire types, laid out as the ROS 2 messages |
 //! | `image.rs` | Observation <-> Image / CameraInfo / Pose |
 //! | `node.rs` | participant, node and spinner, QoS profiles, bounded waits |
@@ -33,6 +34,7 @@
 
 mod calls;
 mod config;
+mod config_file;
 mod error;
 mod frames;
 pub mod image;
@@ -42,6 +44,9 @@ mod robot;
 mod serve;
 
 pub use config::{CAPTURE_SERVICE, Ros2Config, SensorQos, env_domain_id};
-pub use error::Ros2Error;
+pub use error::{CancelOutcome, Ros2Error};
+pub use node::{action_client_qos, action_server_qos, latched as latched_qos, service_qos};
 pub use robot::Ros2Robot;
-pub use serve::{CAMERA_FRAME, ServeOptions, TABLE_FRAME, serve_sim};
+pub use serve::{
+    CAMERA_FRAME, ServeOptions, ServeReport, ServeStop, SimServer, TABLE_FRAME, serve_sim,
+};

@@ -6,7 +6,7 @@ use std::time::Instant;
 use ros2_client::action::ActionClient;
 use ros2_client::{ActionTypeName, Client, ServiceMapping, ServiceTypeName};
 
-use super::calls::{call, check_success, run_goal};
+use super::calls::{GoalLimits, call, check_success, run_goal};
 use super::frames::{FrameTopics, Latest, Wanted, now_seconds};
 use super::msgs::{
     CameraInfo, CaptureRequest, CaptureResponse, GraspGoal, GraspResult, Image, Point, PoseStamped,
@@ -176,8 +176,11 @@ impl Ros2Robot {
             &self.push,
             goal,
             ("push", &cfg.push_action),
-            cfg.connect_timeout,
-            cfg.push_timeout,
+            GoalLimits {
+                connect: cfg.connect_timeout,
+                timeout: cfg.push_timeout,
+                cancel: cfg.cancel_timeout,
+            },
         ))
         .and_then(|r| {
             check_success("push", r.success, &r.message)?;
@@ -215,8 +218,11 @@ impl Ros2Robot {
             &self.grasp,
             goal,
             ("grasp_and_place", &cfg.grasp_action),
-            cfg.connect_timeout,
-            cfg.grasp_timeout,
+            GoalLimits {
+                connect: cfg.connect_timeout,
+                timeout: cfg.grasp_timeout,
+                cancel: cfg.cancel_timeout,
+            },
         ))
         .and_then(|r| {
             check_success("grasp_and_place", r.success, &r.message)?;
