@@ -222,6 +222,21 @@ impl Summary {
     }
 }
 
+impl Summary {
+    /// Without ground truth (a real robot, or `serve-sim` over ROS 2) there are no grasp
+    /// records: the loop's own count of grasps and of counted items (fingers not closed
+    /// fully) stands in, and the Table I classes stay empty.
+    pub fn without_ground_truth(mut self, counted: u32, attempts: u32) -> Summary {
+        let per_counted = |x: f64| (counted > 0).then(|| x / f64::from(counted));
+        self.counted = counted;
+        self.grasp_attempts = attempts;
+        self.grasps_per_counted = per_counted(f64::from(attempts));
+        self.pushes_per_counted = per_counted(f64::from(self.pushes));
+        self.seconds_per_counted = per_counted(self.robot_seconds);
+        self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -274,5 +289,14 @@ mod tests {
         let s = Summary::new(3, &[], 0, 0, 10.0, 1, "error");
         assert_eq!(s.grasps_per_counted, None);
         assert_eq!(s.single_rate, 0.0);
+    }
+
+    #[test]
+    fn without_ground_truth_the_fingers_count() {
+        let s = Summary::new(0, &[], 12, 0, 300.0, 20, "done").without_ground_truth(3, 4);
+        assert_eq!((s.counted, s.grasp_attempts, s.items), (3, 4, 0));
+        assert_eq!(s.pushes_per_counted, Some(4.0));
+        assert_eq!(s.seconds_per_counted, Some(100.0));
+        assert_eq!(s.outcomes, OutcomeCounts::default());
     }
 }

@@ -210,6 +210,10 @@ pub fn run_episode(
         run.history.cycles,
         end,
     );
+    let summary = match robot.ground_truth() {
+        Some(_) => summary,
+        None => summary.without_ground_truth(run.history.counted, run.history.grasps),
+    };
     sink.record(&Event::End {
         summary: summary.clone(),
     })?;
