@@ -56,8 +56,11 @@ enum Command {
         #[arg(long, default_value = "out/render")]
         out: PathBuf,
     },
-    /// Run a strategy on a simulated pile: the interaction loop, with its trace and summary.
+    /// Run a strategy on a simulated pile or a ROS 2 robot: the interaction loop, with its
+    /// trace and summary.
     Run(RunArgs),
+    /// Serve a simulated pile as a ROS 2 robot, for `pile run --robot ros2` in another process.
+    ServeSim(run::ServeArgs),
     /// The adaptive strategy on scenes/demo.toml, with pictures in out/demo.
     Demo {
         /// Seed.
@@ -118,9 +121,16 @@ struct RunArgs {
     /// The strategy's name (default: the file's only strategy).
     #[arg(long)]
     strategy: Option<String>,
-    /// The scene file (TOML).
+    /// The scene file (TOML); with `--robot ros2`, optional: the scene being served (its name
+    /// and workspace).
     #[arg(long)]
-    scene: PathBuf,
+    scene: Option<PathBuf>,
+    /// The robot: the simulator in this process, or a ROS 2 robot.
+    #[arg(long, value_enum, default_value_t = run::RobotKind::Sim)]
+    robot: run::RobotKind,
+    /// Robot configuration (TOML): topics, actions, timeouts, workspace, camera pose.
+    #[arg(long)]
+    robot_config: Option<PathBuf>,
     /// Seed of the pile and of every random choice (default: the scene's).
     #[arg(long)]
     seed: Option<u64>,
@@ -163,6 +173,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Run(args) => run::run(&args),
+        Command::ServeSim(args) => run::serve_sim(&args),
         Command::Perceive { input, json, out } => report(pile::perception::cli::perceive(
             &input,
             json,
@@ -180,7 +191,9 @@ fn main() -> ExitCode {
         Command::Demo { seed, out } => run::run(&RunArgs {
             file: PathBuf::from("strategies/adaptive.pile"),
             strategy: None,
-            scene: PathBuf::from("scenes/demo.toml"),
+            scene: Some(PathBuf::from("scenes/demo.toml")),
+            robot: run::RobotKind::Sim,
+            robot_config: None,
             seed: Some(seed),
             set: Vec::new(),
             trace: Some(out.join("trace.jsonl")),

@@ -1,4 +1,5 @@
-//! `pile run` and `pile demo`: a strategy on a simulated pile, end to end.
+//! `pile run` and `pile demo`: a strategy on a simulated pile or a ROS 2 robot, end to end;
+//! `pile serve-sim`: the simulator served as a ROS 2 robot.
 
 use std::fs::File;
 use std::io::{self, BufWriter};
@@ -11,9 +12,117 @@ use pile::framework::{
 };
 use pile::observation::Observation;
 use pile::perception::{self, SceneState};
+use pile::robot::Robot;
+use pile::robot::ros2::{Ros2Config, Ros2Robot, ServeOptions, ServeStop, SimServer};
 use pile::robot::sim::{Scene, SimRobot};
 
 use super::{RunArgs, interpreter, load};
+
+/// Which robot `pile run` drives.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum RobotKind {
+    /// The simulator, in this process (needs `--scene`).
+    Sim,
+    /// A ROS 2 robot (a PR2 by default; `--robot-config` for others and `pile serve-sim`).
+    Ros2,
+}
+
+/// `pile serve-sim`'s arguments.
+#[derive(clap::Args)]
+pub(super) struct ServeArgs {
+    /// The scene file (TOML).
+    #[arg(long)]
+    scene: PathBuf,
+    /// Seed of the pile and of the sensor noise (default: the scene's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Stop after this many requests (captures and goals).
+    #[arg(long)]
+    max_requests: Option<u64>,
+    /// Stop after this many seconds of wall time.
+    #[arg(long)]
+    max_seconds: Option<f64>,
+    /// Camera resolution divisor (1: 640 x 480, 2: 320 x 240, 4: 160 x 120).
+    #[arg(long)]
+    downscale: Option<u32>,
+    /// Robot configuration (TOML) with the names and domain to serve under (default: the
+    /// `serve-sim` preset, domain from ROS_DOMAIN_ID).
+    #[arg(long)]
+    robot_config: Option<PathBuf>,
+}
+
+/// The robot of one run.
+enum Backend {
+    Sim(Box<SimRobot>),
+    Ros2(Box<Ros2Robot>),
+}
+
+impl Backend {
+    fn robot(&mut self) -> &mut dyn Robot {
+        match self {
+            Backend::Sim(r) => r.as_mut(),
+            Backend::Ros2(r) => r.as_mut(),
+        }
+    }
+}
+
+fn fail(e: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::FAILURE
+}
+
+/// A scene file with `--seed` and `--downscale` applied.
+fn scene(path: &Path, seed: Option<u64>, downscale: Option<u32>) -> Result<Scene, ExitCode> {
+    let mut scene = Scene::load(path).map_err(|e| fail(&e))?;
+    if let Some(seed) = seed {
+        scene.seed = seed;
+    }
+    if let Some(d) = downscale {
+        if ![1, 2, 4].contains(&d) {
+            return Err(fail(&"--downscale must be 1, 2 or 4"));
+        }
+        scene.camera.downscale = d;
+    }
+    Ok(scene)
+}
+
+/// The robot `args` asks for, the loop's seed and the scene name for the trace.
+fn backend(args: &RunArgs) -> Result<(Backend, u64, String), ExitCode> {
+    match args.robot {
+        RobotKind::Sim => {
+            let Some(path) = &args.scene else {
+                return Err(fail(&"--robot sim needs --scene FILE"));
+            };
+            let scene = scene(path, args.seed, args.downscale)?;
+            let (seed, name) = (scene.seed, scene.name.clone());
+            let robot = SimRobot::new(scene).map_err(|e| fail(&e))?;
+            Ok((Backend::Sim(Box::new(robot)), seed, name))
+        }
+        RobotKind::Ros2 => {
+            if args.downscale.is_some() {
+                return Err(fail(
+                    &"--downscale is the simulator's camera; with --robot ros2 give it to `pile serve-sim`",
+                ));
+            }
+            let mut config = match &args.robot_config {
+                Some(path) => Ros2Config::load(path).map_err(|e| fail(&e))?,
+                None => Ros2Config::pr2(),
+            };
+            // The scene being served, if named: its name, seed and workspace (serve-sim guards
+            // the scene's workspace, so the loop must crop and plan in the same one).
+            let (seed, name) = match &args.scene {
+                Some(path) => {
+                    let scene = scene(path, args.seed, None)?;
+                    config.workspace = scene.workspace;
+                    (scene.seed, scene.name)
+                }
+                None => (args.seed.unwrap_or(0), "ros2".to_string()),
+            };
+            let robot = Ros2Robot::connect(config).map_err(|e| fail(&e))?;
+            Ok((Backend::Ros2(Box::new(robot)), seed, name))
+        }
+    }
+}
 
 /// Prints the readable trace, or a progress bar with `--quiet`, and keeps the JSON lines.
 struct Console {
@@ -21,12 +130,17 @@ struct Console {
     to_stderr: bool,
     bar: Option<indicatif::ProgressBar>,
     jsonl: Option<JsonLines<BufWriter<File>>>,
+    /// The message of the error that ended the episode.
+    error: Option<String>,
 }
 
 impl TraceSink for Console {
     fn record(&mut self, event: &Event) -> io::Result<()> {
         if let Some(j) = &mut self.jsonl {
             j.record(event)?;
+        }
+        if let Event::Error { message, .. } = event {
+            self.error = Some(message.trim_end().to_string());
         }
         if self.text {
             let line = render_event(event);
@@ -83,23 +197,7 @@ pub(super) fn run(args: &RunArgs) -> ExitCode {
 fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     let program = load(&args.file)?;
     let interp = interpreter(&program, &args.file, args.strategy.as_deref(), &args.set)?;
-    let fail = |e: &dyn std::fmt::Display| {
-        eprintln!("error: {e}");
-        ExitCode::FAILURE
-    };
-    let mut scene = Scene::load(&args.scene).map_err(|e| fail(&e))?;
-    if let Some(seed) = args.seed {
-        scene.seed = seed;
-    }
-    if let Some(d) = args.downscale {
-        if ![1, 2, 4].contains(&d) {
-            return Err(fail(&"--downscale must be 1, 2 or 4"));
-        }
-        scene.camera.downscale = d;
-    }
-    let seed = scene.seed;
-    let name = scene.name.clone();
-    let mut robot = SimRobot::new(scene).map_err(|e| fail(&e))?;
+    let (mut backend, seed, name) = backend(args)?;
     let mut options = EpisodeOptions::for_strategy(&interp, seed);
     options.max_cycles = args.max_cycles;
     let jsonl = match &args.trace {
@@ -123,6 +221,7 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         to_stderr: args.json,
         bar,
         jsonl,
+        error: None,
     };
     let mut pictures = match &args.images {
         Some(dir) => {
@@ -138,8 +237,15 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         Some(p) => p,
         None => &mut (),
     };
-    let result = run_episode(&interp, &mut robot, &options, &name, &mut console, observer)
-        .map_err(|e| fail(&format!("writing the trace: {e}")))?;
+    let result = run_episode(
+        &interp,
+        backend.robot(),
+        &options,
+        &name,
+        &mut console,
+        observer,
+    )
+    .map_err(|e| fail(&format!("writing the trace: {e}")))?;
     if let Some(p) = &pictures {
         if let Some(e) = &p.error {
             eprintln!("warning: pictures: {e}");
@@ -150,9 +256,11 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
                 eprintln!("warning: {}: {e}", path.display());
             }
         }
-        let path = p.dir.join("arrangement.png");
-        if let Err(e) = robot.render_arrangement().save(&path) {
-            eprintln!("warning: {}: {e}", path.display());
+        if let Backend::Sim(robot) = &mut backend {
+            let path = p.dir.join("arrangement.png");
+            if let Err(e) = robot.render_arrangement().save(&path) {
+                eprintln!("warning: {}: {e}", path.display());
+            }
         }
     }
     let s = &result.summary;
@@ -161,6 +269,12 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     } else {
         println!("\n{}", pile::framework::summary_table(s));
         eprintln!("wall time per stage: {}", result.timings);
+    }
+    if let Some(e) = &console.error
+        && !(console.text && console.to_stderr)
+    {
+        // The failure that ended the episode, also where scripts look for it.
+        eprintln!("error: {e}");
     }
     Ok(if s.end == "error" {
         ExitCode::FAILURE
@@ -174,4 +288,65 @@ fn create_parent(path: &Path) -> io::Result<()> {
         Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir),
         _ => Ok(()),
     }
+}
+
+/// `pile serve-sim`: builds the scene, prints one `serve-sim: ready` line, serves until a limit.
+pub(super) fn serve_sim(args: &ServeArgs) -> ExitCode {
+    match try_serve_sim(args) {
+        Ok(code) | Err(code) => code,
+    }
+}
+
+fn try_serve_sim(args: &ServeArgs) -> Result<ExitCode, ExitCode> {
+    let names = match &args.robot_config {
+        Some(path) => Ros2Config::load(path).map_err(|e| fail(&e))?,
+        None => Ros2Config::serve_sim(),
+    };
+    let max_duration = match args.max_seconds {
+        Some(s) => Some(
+            std::time::Duration::try_from_secs_f64(s)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| fail(&format!("--max-seconds {s}: give a positive number")))?,
+        ),
+        None => None,
+    };
+    let scene = scene(&args.scene, args.seed, args.downscale)?;
+    let (name, seed) = (scene.name.clone(), scene.seed);
+    let sim = SimRobot::new(scene).map_err(|e| fail(&e))?;
+    let items = sim.items().len();
+    let k = sim.world().camera.intrinsics;
+    let options = ServeOptions {
+        names,
+        max_requests: args.max_requests,
+        max_duration,
+    };
+    let n = &options.names;
+    let listing = format!(
+        "{}, {}, {}; frames on {}",
+        n.capture_service
+            .as_deref()
+            .unwrap_or(pile::robot::ros2::CAPTURE_SERVICE),
+        n.push_action,
+        n.grasp_action,
+        n.color_topic
+    );
+    let server = SimServer::new(sim, options).map_err(|e| fail(&e))?;
+    println!(
+        "serve-sim: ready: scene {name} (seed {seed}, {items} items, {} x {}) on ROS domain {}: {listing}",
+        k.width,
+        k.height,
+        server.domain()
+    );
+    let _ = io::Write::flush(&mut io::stdout());
+    let report = server.run().map_err(|e| fail(&e))?;
+    let why = match report.stopped {
+        ServeStop::MaxRequests => "--max-requests",
+        ServeStop::MaxDuration => "--max-seconds",
+    };
+    println!(
+        "serve-sim: stopped after {} requests ({why})",
+        report.requests
+    );
+    Ok(ExitCode::SUCCESS)
 }
