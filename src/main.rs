@@ -131,7 +131,8 @@ struct RunArgs {
     /// Robot configuration (TOML): topics, actions, timeouts, workspace, camera pose.
     #[arg(long)]
     robot_config: Option<PathBuf>,
-    /// Seed of the pile and of every random choice (default: the scene's).
+    /// Seed of the pile and of every random choice (default: the scene's; with `--robot ros2`
+    /// and no scene, 0).
     #[arg(long)]
     seed: Option<u64>,
     /// Override a param: `--set ratio=4.0`.
