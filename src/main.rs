@@ -161,6 +161,9 @@ struct RunArgs {
     /// Camera resolution divisor (1: 640 x 480, 2: 320 x 240, 4: 160 x 120).
     #[arg(long)]
     downscale: Option<u32>,
+    /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
+    #[arg(long)]
+    model: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -210,6 +213,7 @@ fn main() -> ExitCode {
             json: false,
             max_cycles: 200,
             downscale: None,
+            model: None,
         }),
         Command::Render { scene, seed, out } => {
             match pile::robot::sim::render_command(&scene, seed, &out) {

@@ -197,9 +197,16 @@ pub(super) fn run(args: &RunArgs) -> ExitCode {
 fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     let program = load(&args.file)?;
     let interp = interpreter(&program, &args.file, args.strategy.as_deref(), &args.set)?;
+    let model = match &args.model {
+        Some(path) => Some(pile::perception::LikelihoodModel::load(path).map_err(|e| fail(&e))?),
+        None => None,
+    };
     let (mut backend, seed, name) = backend(args)?;
     let mut options = EpisodeOptions::for_strategy(&interp, seed);
     options.max_cycles = args.max_cycles;
+    if let Some(m) = model {
+        options.model = m;
+    }
     let jsonl = match &args.trace {
         Some(path) => {
             create_parent(path).map_err(|e| fail(&e))?;

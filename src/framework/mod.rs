@@ -16,10 +16,16 @@ use crate::experiment::Summary;
 pub fn summary_table(s: &Summary) -> String {
     let per = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.1}"));
     let o = &s.outcomes;
+    // Without ground truth (a real robot) the pile's size is unknown.
+    let (items, accuracy) = if s.items == 0 && s.counted > 0 {
+        ("unknown (no ground truth)".to_string(), "-".to_string())
+    } else {
+        (s.items.to_string(), format!("{:.2}", s.count_accuracy))
+    };
     [
-        format!("items in pile          {}", s.items),
+        format!("items in pile          {items}"),
         format!("items counted          {}", s.counted),
-        format!("count accuracy         {:.2}", s.count_accuracy),
+        format!("count accuracy         {accuracy}"),
         format!("grasp attempts         {}", s.grasp_attempts),
         format!("pushes                 {}", s.pushes),
         format!("(i) single             {}", o.single),
