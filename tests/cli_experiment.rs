@@ -134,6 +134,39 @@ fn eval_rejects_bad_input_with_clear_messages() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("absent.toml"));
+    let bad_model = dir.join("bad_model.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&bad_model, "edges = [0.0, 1.0]\n").unwrap();
+    let model = bad_model.to_str().unwrap();
+    let eval = [
+        "eval",
+        "--strategies",
+        "strategies/fixed.pile",
+        "--scenes",
+        "scenes/demo.toml",
+        "--out",
+        d,
+        "--model",
+        model,
+    ];
+    let run = [
+        "run",
+        "strategies/fixed.pile",
+        "--scene",
+        "scenes/demo.toml",
+        "--model",
+        model,
+    ];
+    for args in [&eval[..], &run[..]] {
+        let o = pile(args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{}: {e}", args[0]);
+        assert!(
+            e.contains("bad_model.toml") && e.contains("missing field"),
+            "{}: {e}",
+            args[0]
+        );
+    }
 }
 
 #[test]
