@@ -270,7 +270,8 @@ impl Robot for SimRobot {
             APPROACH_SPEED,
         );
         self.gripper.park(w);
-        w.settle(1.0);
+        // Until what was pushed rests (a rolled item takes a moment), as the robot would wait.
+        w.settle(2.0);
         self.update_states(&[], None);
         Ok(PushReport {
             contact,

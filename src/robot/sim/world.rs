@@ -21,10 +21,15 @@ pub const TABLE_Y: [f32; 2] = [-0.70, 0.50];
 /// Height of the floor below the table top.
 pub const FLOOR_Z: f32 = -0.75;
 /// Linear and angular damping while a pile is built: falling items lose energy quickly so
-/// that round items do not roll out of the pile (rapier has no rolling resistance).
+/// that round items do not roll out of the pile.
 pub const BUILD_DAMPING: [f32; 2] = [0.5, 8.0];
 /// Damping once the pile is built, during pushes and grasps.
 pub const ACTION_DAMPING: [f32; 2] = [0.1, 1.0];
+/// Rolling resistance coefficient of the items on the table and on each other (rolling
+/// resistance force / normal force): a firm tabletop under household items. rapier has no
+/// rolling resistance, so without it a pushed can or lemon rolls on until the damping
+/// stops it, often off the workspace.
+pub const ROLLING_RESISTANCE: f32 = 0.02;
 /// Collider user data marking the gripper's bodies (items use their index + 1).
 pub const GRIPPER_TAG: u128 = 1 << 100;
 
@@ -131,8 +136,52 @@ impl SimWorld {
 
     /// Advances the physics by one step.
     pub fn step(&mut self) {
+        self.resist_rolling();
         self.physics.step();
         self.time += f64::from(DT);
+    }
+
+    /// Rolling resistance, which rapier lacks: an item in contact with something rolls
+    /// against a torque of `ROLLING_RESISTANCE` times its weight times its rolling radius
+    /// (the height of its centre of mass above its lowest point), applied against its
+    /// rolling (horizontal) angular velocity; a roll slower than one step of that torque
+    /// stops. Spin about the vertical is left to the contact friction.
+    fn resist_rolling(&mut self) {
+        let g = -self.physics.gravity.z;
+        for i in 0..self.items.len() {
+            let handle = self.items[i].body;
+            let body = &self.physics.bodies[handle];
+            if body.is_sleeping() || !body.is_dynamic() {
+                continue;
+            }
+            let touching = body.colliders().iter().any(|&c| {
+                self.physics
+                    .contact_pairs_with(c)
+                    .any(|pair| pair.has_any_active_contact())
+            });
+            if !touching {
+                continue;
+            }
+            let id = self.items[i].id;
+            let radius = (self.center(id).z - self.bottom(id)).max(0.005);
+            let body = &mut self.physics.bodies[handle];
+            let w = body.angvel();
+            let rolling = Vector::new(w.x, w.y, 0.0);
+            let speed = rolling.length();
+            if speed == 0.0 {
+                continue;
+            }
+            let impulse = ROLLING_RESISTANCE * body.mass() * g * radius * DT;
+            // The slowing of the body alone (about its largest horizontal inertia, so never
+            // more than it): when that stops the roll, stop it.
+            let inertia = body.mass_properties().local_mprops.principal_inertia();
+            let i_max = inertia.x.max(inertia.y).max(inertia.z).max(1e-9);
+            if impulse / i_max >= speed {
+                body.set_angvel(Vector::new(0.0, 0.0, w.z), false);
+            } else {
+                body.apply_torque_impulse(-rolling / speed * impulse, false);
+            }
+        }
     }
 
     /// Steps for `seconds` of simulated time.
