@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use nalgebra::{Point2, Vector2};
+use pile::perception::Topology;
 use pile::robot::sim::{ItemId, ItemState, LostReason, Scene, SimRobot};
 use pile::robot::{PushCommand, Robot, RobotError};
 
@@ -137,4 +138,57 @@ fn gripper_wakes_and_moves_a_sleeping_item() {
     })
     .unwrap();
     assert!((xy(&r) - before).y > 0.01, "{:?} -> {:?}", before, xy(&r));
+}
+
+/// A small box 4 cm beside a pair of large ones (one spatial unit of 200 cm2).
+fn small_beside_large() -> SimRobot {
+    let text = "seed = 5\n[pile]\nradius = 0.0\ntumble = false\n[camera]\nnoise = false\n\
+                [[item]]\nshape = \"box\"\nsize = [0.04, 0.04, 0.04]\ncolor = [200, 30, 30]\n\
+                pattern = \"checker\"\n\
+                [[item]]\nshape = \"box\"\nsize = [0.1, 0.1, 0.04]\ncolor = [30, 30, 200]\n\
+                pattern = \"stripes\"\ncount = 2\n";
+    let mut r = SimRobot::new(Scene::parse(text, Path::new("inline.toml")).unwrap()).unwrap();
+    let w = r.world_mut();
+    w.place(ItemId(0), -0.05, 0.0, 0.0);
+    w.place(ItemId(1), 0.07, 0.0, 0.0);
+    w.place(ItemId(2), 0.17, 0.0, 0.0);
+    assert!(w.settle(2.0));
+    r
+}
+
+fn topology_of_push(start_x: f64, direction_x: f64, length: f64) -> Topology {
+    use pile::perception::{SegmentParams, matching, segment};
+    let mut r = small_beside_large();
+    let params = SegmentParams::default();
+    let before_obs = r.observe().unwrap();
+    let before = segment(&before_obs, &params).unwrap();
+    assert_eq!(before.units.len(), 2, "the small box and the pair");
+    let target = before.smallest().unwrap().id;
+    r.push(&PushCommand {
+        start: Point2::new(start_x, 0.0),
+        direction: Vector2::new(direction_x, 0.0),
+        length,
+        height: 0.015,
+    })
+    .unwrap();
+    let after_obs = r.observe().unwrap();
+    let after = segment(&after_obs, &params).unwrap();
+    matching::match_target(
+        (&before_obs, &before),
+        (&after_obs, &after),
+        target,
+        &matching::MatchParams::default(),
+    )
+}
+
+#[test]
+fn a_unit_pushed_into_a_much_larger_one_is_a_merge() {
+    // 3.5 cm toward the pair: the gap of 4 cm closes to less than the clustering tolerance.
+    // The target changes well under 15 % of the merged unit's points, so no unit counts as
+    // moved; the unit now covering the target also covers the pair: merged, not unmoved.
+    let topology = topology_of_push(-0.086, 1.0, 0.04);
+    assert!(matches!(topology, Topology::Merged { .. }), "{topology:?}");
+    // The same push away from the pair is a matched motion.
+    let topology = topology_of_push(-0.014, -1.0, 0.04);
+    assert!(matches!(topology, Topology::Matched { .. }), "{topology:?}");
 }

@@ -3,8 +3,11 @@
 //! The camera is assumed stationary, so an after-point is background when the before image
 //! has, at the same pixel or next to it, a point at the same place with a similar colour.
 //! After-units made mostly of such points did not move and are ignored. Then: no moved unit
-//! means the target stayed (`Unmoved`) or vanished; one means it is matched, unless it also
-//! covers another before-unit (`Merged`); more than one is a topology change (`Split`).
+//! means the target stayed (`Unmoved`) or vanished, unless a unit covering the target's
+//! place, or one with about as many changed points as the target has, also covers another
+//! before-unit: then the target was pushed into a much larger unit (`Merged`); one
+//! means it is matched, unless it also covers another before-unit (`Merged`); more than one
+//! is a topology change (`Split`).
 
 use crate::observation::Observation;
 
@@ -84,6 +87,10 @@ pub struct MatchParams {
     /// One moved unit is still a split when another after-unit holds this fraction of
     /// the target's before pixels.
     pub split_fraction: f64,
+    /// When no unit moved as a whole, a unit whose changed points number this fraction of
+    /// the target's points, and which also covers another before-unit, took the target in
+    /// (a merge into a much larger unit).
+    pub absorbed_fraction: f64,
 }
 
 impl Default for MatchParams {
@@ -94,6 +101,7 @@ impl Default for MatchParams {
             moved_fraction: 0.15,
             covered_fraction: 0.5,
             split_fraction: 0.2,
+            absorbed_fraction: 0.5,
         }
     }
 }
@@ -132,20 +140,29 @@ pub fn match_target(
 ) -> Topology {
     let (bo, bs) = before;
     let (ao, as_) = after;
-    let moved: Vec<UnitId> = as_
+    // Changed points of every after unit.
+    let changed: Vec<(UnitId, usize)> = as_
         .units
         .iter()
-        .filter(|u| {
-            let changed = u
+        .map(|u| {
+            let n = u
                 .cloud
                 .pixels
                 .iter()
                 .filter(|&&px| !unchanged(bo, ao, px as usize, p))
                 .count();
-            changed as f64 > p.moved_fraction * u.point_count() as f64
+            (u.id, n)
         })
-        .map(|u| u.id)
         .collect();
+    let moved: Vec<UnitId> = changed
+        .iter()
+        .filter(|&&(id, n)| {
+            let points = as_.unit(id).map_or(0, |u| u.point_count());
+            n as f64 > p.moved_fraction * points as f64
+        })
+        .map(|&(id, _)| id)
+        .collect();
+    let target_points = bs.unit(target).map_or(0, |u| u.point_count());
     // The after unit covering most of a before unit's pixels, with its share.
     let cover = |b: UnitId| -> Option<(UnitId, f64)> {
         let unit = bs.unit(b)?;
@@ -161,11 +178,32 @@ pub fn match_target(
             .max_by_key(|&(l, n)| (*n, std::cmp::Reverse(*l)))?;
         Some((UnitId(l), n as f64 / unit.point_count().max(1) as f64))
     };
+    // Whether after unit `a` covers a before unit other than the target: a merge.
+    let swallows = |a: UnitId| {
+        bs.units.iter().any(|u| {
+            u.id != target
+                && cover(u.id).is_some_and(|(c, share)| c == a && share >= p.covered_fraction)
+        })
+    };
     match moved.as_slice() {
-        [] => match cover(target) {
-            Some((a, share)) if share >= p.covered_fraction => Topology::Unmoved { after: a },
-            _ => Topology::Vanished,
-        },
+        // Nothing moved by the fraction test, but a target pushed into a much larger unit
+        // changes only a small fraction of that unit's points: it is a merge, not a
+        // target that stayed where it was.
+        [] => {
+            let covering = cover(target).filter(|&(_, share)| share >= p.covered_fraction);
+            let absorbing = changed
+                .iter()
+                .filter(|&&(_, n)| n as f64 >= p.absorbed_fraction * target_points as f64)
+                .max_by_key(|&&(id, n)| (n, std::cmp::Reverse(id)))
+                .map(|&(id, _)| id)
+                .filter(|&id| swallows(id));
+            match (covering, absorbing) {
+                (Some((a, _)), _) if swallows(a) => Topology::Merged { after: a },
+                (Some((a, _)), _) => Topology::Unmoved { after: a },
+                (None, Some(a)) => Topology::Merged { after: a },
+                (None, None) => Topology::Vanished,
+            }
+        }
         [m] => {
             // A piece of the target left behind is a split too.
             if let Some(rest) = left_behind(bs, as_, target, *m, p.split_fraction) {
@@ -173,11 +211,7 @@ pub fn match_target(
                     after: vec![*m, rest],
                 };
             }
-            let swallowed = bs.units.iter().any(|u| {
-                u.id != target
-                    && cover(u.id).is_some_and(|(a, share)| a == *m && share >= p.covered_fraction)
-            });
-            if swallowed {
+            if swallows(*m) {
                 Topology::Merged { after: *m }
             } else {
                 Topology::Matched { after: *m }
