@@ -13,6 +13,9 @@ pub struct GraspPlanner {
     pub max_opening: f64,
     /// Lowest fingertip height at the bottom of the descent, metres.
     pub min_height: f64,
+    /// Length of the finger pads above the fingertips, metres (the simulated PR2-like pads
+    /// are 5 cm): the grasp centres them on the middle of the item's height.
+    pub pad_length: f64,
 }
 
 impl Default for GraspPlanner {
@@ -20,6 +23,7 @@ impl Default for GraspPlanner {
         GraspPlanner {
             max_opening: 0.09,
             min_height: 0.008,
+            pad_length: 0.05,
         }
     }
 }
@@ -40,7 +44,11 @@ pub struct GraspPlan {
 }
 
 impl GraspPlanner {
-    /// Plans `action` on a unit with this footprint and height above the table.
+    /// Plans `action` on a unit with this footprint; `unit_height` is the height of the unit
+    /// where the fingers go down (the loop passes its highest point near the grasp centre,
+    /// 0 over a gap, so that the fingers reach the items there). The fingertips go down so
+    /// far that the pads' middle is at half that height (a squeeze above the centre of mass
+    /// tips a tall item over), never below `min_height`.
     pub fn plan(&self, target: &Footprint, unit_height: f64, action: &GraspAction) -> GraspPlan {
         let closing = match moments(&target.polygon) {
             Some(m) => {
@@ -69,7 +77,7 @@ impl GraspPlanner {
         let (lo, hi) = projections.fold((0.0f64, 0.0f64), |(lo, hi), d| (lo.min(d), hi.max(d)));
         GraspPlan {
             center: Point2::from(target.centroid.coords),
-            height: (unit_height / 2.0).max(self.min_height),
+            height: (0.5 * (unit_height - self.pad_length)).max(self.min_height),
             yaw: closing.y.atan2(closing.x),
             opening: action.opening.min(self.max_opening),
             width: hi - lo,
@@ -97,7 +105,11 @@ mod tests {
         assert!((plan.width - 0.04).abs() < 1e-9);
         assert!((plan.center - Point2::new(0.1, 0.05)).norm() < 1e-12);
         assert_eq!(plan.opening, 0.09, "capped at the gripper's opening");
-        assert!((plan.height - 0.025).abs() < 1e-12);
+        // A 5 cm item: the pads (5 cm) reach down to the minimum height.
+        assert_eq!(plan.height, 0.008);
+        // A 13 cm carton: the pads' middle at 6.5 cm, the fingertips at 4 cm.
+        let tall = GraspPlanner::default().plan(&long_in_x, 0.13, &a);
+        assert!((tall.height - 0.04).abs() < 1e-12, "{tall:?}");
     }
 
     #[test]

@@ -7,7 +7,7 @@ mod push;
 
 pub use geometry::{Bounds, Footprint};
 pub use grasp::{GraspPlan, GraspPlanner};
-pub use push::{PushPlan, PushPlanner};
+pub use push::{Heights, PushPlan, PushPlanner};
 
 /// Why no motion could be planned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]

@@ -13,38 +13,56 @@ use crate::eval::{Direction, PushAction};
 pub struct PushPlanner {
     /// Boundary points sampled as candidate contacts.
     pub samples: usize,
-    /// How far outside the boundary the fingertips start, metres.
+    /// Gap between the fingertips' front face and the contact when they come down, metres.
     pub approach: f64,
-    /// Room the closed fingertips need behind the contact, metres.
+    /// Depth of the closed fingertips along the push, metres (the simulated PR2-like pads
+    /// are 2.2 cm).
+    pub finger_depth: f64,
+    /// Room the closed fingertips need behind the contact to come down beside the target,
+    /// metres: their depth plus a few millimetres.
     pub gripper_clearance: f64,
     /// Shortest motion worth observing, metres (small units are pushed this far).
     pub min_length: f64,
     /// Margin to the workspace edge for the gripper path and the moved centroid, metres.
     pub margin: f64,
+    /// Lowest fingertip height while pushing, metres.
+    pub min_height: f64,
 }
 
 impl Default for PushPlanner {
     fn default() -> PushPlanner {
         PushPlanner {
             samples: 24,
-            approach: 0.02,
-            gripper_clearance: 0.012,
+            approach: 0.01,
+            finger_depth: 0.022,
+            gripper_clearance: 0.025,
             min_length: 0.01,
             margin: 0.01,
+            min_height: 0.005,
         }
     }
+}
+
+/// Heights of the target's visible points above the table, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heights {
+    /// The lowest (about the segmentation's table crop for a unit resting on the table;
+    /// higher for a unit resting on others).
+    pub bottom: f64,
+    /// The highest.
+    pub top: f64,
 }
 
 /// A planned push, ready to become a robot command.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PushPlan {
-    /// Where the fingertips start (outside the footprint).
+    /// Where the fingertips' centre starts (behind the contact).
     pub start: Point2<f64>,
     /// The boundary point the push goes through.
     pub contact: Point2<f64>,
     /// Unit direction of motion.
     pub direction: Vector2<f64>,
-    /// Fingertip travel, metres: the approach plus the planned motion of the target.
+    /// Fingertip travel, metres: the approach gap plus the planned motion of the target.
     pub length: f64,
     /// Planned motion of the target: boundary-to-centroid distance, capped.
     pub motion: f64,
@@ -54,6 +72,9 @@ pub struct PushPlan {
     pub forward_clearance: f64,
     /// Free distance behind the contact, metres.
     pub backward_clearance: f64,
+    /// True when no contact had room for the fingertips behind it: the push comes from
+    /// the freest side, the fingertips coming down partly over a neighbour's footprint.
+    pub boxed_in: bool,
 }
 
 impl PushPlan {
@@ -66,14 +87,28 @@ impl PushPlan {
 struct Candidate {
     plan: PushPlan,
     score: f64,
+    room: f64,
 }
 
 impl PushPlanner {
-    /// Plans `action` on `target` among the `others`, inside `workspace`. `seed` drives the
-    /// `random` direction policy.
+    /// Plans `action` on `target` (its footprint and the heights of its points) among the
+    /// `others`, inside `workspace`. `seed` drives the `random` direction policy.
+    ///
+    /// Contacts need [`gripper_clearance`](Self::gripper_clearance) behind them. When no
+    /// contact has it (a target boxed in by its neighbours' footprints, which are convex
+    /// hulls and so often larger than the items), the planner does not give up: it takes
+    /// the contact with the most room behind it, the fingertips coming down as far back as
+    /// there is room (`boxed_in` in the plan). Only a target with no contact whose push
+    /// stays inside the workspace has no push.
+    ///
+    /// The fingertips push at the action's height, lowered to half the target's top height
+    /// so that they meet a low item below its top instead of passing over it, and raised to
+    /// the middle of a target resting on other units (its lowest point above that height),
+    /// so that the push moves the target rather than what it rests on.
     pub fn plan(
         &self,
         target: &Footprint,
+        heights: Heights,
         others: &[&Footprint],
         workspace: &Bounds,
         action: &PushAction,
@@ -84,6 +119,7 @@ impl PushPlanner {
                 points: target.polygon.len(),
             });
         }
+        let height = self.height(heights, action.height);
         let mut candidates = Vec::new();
         for contact in target.boundary_samples(self.samples) {
             let to_centroid = target.centroid - contact;
@@ -98,16 +134,16 @@ impl PushPlanner {
                 .max(self.min_length.min(action.max_length));
             let forward = self.clearance(target, others, workspace, direction);
             let backward = self.clearance(target, others, workspace, -direction);
-            // The fingertips start behind the contact, as far back as there is room.
+            // The fingertips come down behind the contact, leaving the approach gap where
+            // there is room for it and the fingertips' clearance.
             let room = ray_to_others(contact, -direction, others, workspace);
-            let approach = self.approach.min(room - 0.5 * self.gripper_clearance);
-            let start = contact - direction * approach;
+            let gap = self.approach.min(room - self.gripper_clearance).max(0.0);
+            let start = contact - direction * (gap + 0.5 * self.finger_depth);
             let moved = target.centroid + direction * motion;
-            let feasible = room >= self.gripper_clearance
-                && workspace.contains(start, self.margin)
+            let inside = workspace.contains(start, self.margin)
                 && workspace.contains(moved, self.margin)
                 && workspace.contains(contact + direction * motion, self.margin);
-            if !feasible {
+            if !inside {
                 continue;
             }
             // Large forward clearance, small backward clearance: away from the neighbours.
@@ -118,28 +154,52 @@ impl PushPlanner {
                     start,
                     contact,
                     direction,
-                    length: approach + motion,
+                    length: gap + motion,
                     motion,
-                    height: action.height,
+                    height,
                     forward_clearance: forward,
                     backward_clearance: backward,
+                    boxed_in: false,
                 },
                 score,
+                room,
             });
         }
-        if candidates.is_empty() {
-            return Err(PlanError::NoFeasiblePush {
-                samples: self.samples,
+        let free: Vec<&Candidate> = candidates
+            .iter()
+            .filter(|c| c.room >= self.gripper_clearance)
+            .collect();
+        if free.is_empty() {
+            // Boxed in: the freest side, ties broken by the score.
+            let chosen = candidates
+                .iter()
+                .max_by(|a, b| a.room.total_cmp(&b.room).then(a.score.total_cmp(&b.score)))
+                .ok_or(PlanError::NoFeasiblePush {
+                    samples: self.samples,
+                })?;
+            return Ok(PushPlan {
+                boxed_in: true,
+                ..chosen.plan
             });
         }
         let chosen = match action.direction {
-            Direction::Away => candidates
+            Direction::Away => free
                 .iter()
                 .max_by(|a, b| a.score.total_cmp(&b.score))
                 .expect("candidates"),
-            Direction::Random => &candidates[(splitmix(seed) % candidates.len() as u64) as usize],
+            Direction::Random => &free[(splitmix(seed) % free.len() as u64) as usize],
         };
         Ok(chosen.plan)
+    }
+
+    /// The fingertip height for a target with these heights and a requested height.
+    pub fn height(&self, heights: Heights, requested: f64) -> f64 {
+        if heights.bottom > requested.max(0.5 * heights.top) {
+            // Resting on other units (its lower half is not there): push it at its middle.
+            0.5 * (heights.bottom + heights.top)
+        } else {
+            requested.min(0.5 * heights.top).max(self.min_height)
+        }
     }
 
     /// How far the target's sampled boundary can translate along `direction` before it
@@ -200,6 +260,12 @@ mod tests {
         }
     }
 
+    /// An item 5 cm high resting on the table.
+    const ON_TABLE: Heights = Heights {
+        bottom: 0.01,
+        top: 0.05,
+    };
+
     fn table() -> Bounds {
         Bounds {
             min: Point2::new(-0.3, -0.25),
@@ -210,10 +276,17 @@ mod tests {
     #[test]
     fn pushes_the_target_away_from_its_neighbour() {
         let target = Footprint::rectangle(Point2::new(0.0, 0.0), 0.06, 0.06);
-        // A neighbour 2.5 cm to the left (negative x): room for the fingertips behind.
-        let left = Footprint::rectangle(Point2::new(-0.085, 0.0), 0.06, 0.06);
+        // A neighbour 3 cm to the left (negative x): room for the 2.2 cm fingertips behind.
+        let left = Footprint::rectangle(Point2::new(-0.09, 0.0), 0.06, 0.06);
         let plan = PushPlanner::default()
-            .plan(&target, &[&left], &table(), &action(Direction::Away), 0)
+            .plan(
+                &target,
+                ON_TABLE,
+                &[&left],
+                &table(),
+                &action(Direction::Away),
+                0,
+            )
             .unwrap();
         assert!(
             plan.direction.x > 0.7,
@@ -222,9 +295,19 @@ mod tests {
         assert!(plan.backward_clearance < plan.forward_clearance);
         // Boundary to centroid is 3-4.2 cm on a 6 cm square; capped at 4 cm.
         assert!(plan.motion > 0.029 && plan.motion <= 0.04, "{plan:?}");
-        assert!(plan.length > plan.motion && plan.length <= plan.motion + 0.02 + 1e-12);
-        // The fingertips start between the two units, not inside the neighbour.
-        assert!(plan.start.x > -0.055 && plan.start.x < -0.03, "{plan:?}");
+        assert!(plan.length > plan.motion && plan.length <= plan.motion + 0.01 + 1e-12);
+        // The fingertips (2.2 cm deep) start between the two units, not over the neighbour.
+        assert!(
+            plan.start.x - 0.011 >= -0.06 - 1e-9 && plan.start.x + 0.011 < -0.03,
+            "{plan:?}"
+        );
+        assert!(!plan.boxed_in);
+        // The front face travels the gap, then moves the target by `motion`.
+        let front_end = plan.end() + plan.direction * 0.011;
+        assert!(
+            (front_end - (plan.contact + plan.direction * plan.motion)).norm() < 1e-9,
+            "{plan:?}"
+        );
     }
 
     #[test]
@@ -233,7 +316,7 @@ mod tests {
         let mut a = action(Direction::Away);
         a.max_length = 0.015;
         let plan = PushPlanner::default()
-            .plan(&target, &[], &table(), &a, 0)
+            .plan(&target, ON_TABLE, &[], &table(), &a, 0)
             .unwrap();
         assert!((plan.motion - 0.015).abs() < 1e-12);
     }
@@ -245,6 +328,7 @@ mod tests {
         for seed in 0..20 {
             if let Ok(plan) = PushPlanner::default().plan(
                 &target,
+                ON_TABLE,
                 &[],
                 &table(),
                 &action(Direction::Random),
@@ -259,10 +343,12 @@ mod tests {
     }
 
     #[test]
-    fn a_boxed_in_target_has_no_push() {
+    fn a_boxed_in_target_is_pushed_from_its_freest_side() {
         let target = Footprint::rectangle(Point2::origin(), 0.04, 0.04);
+        // Neighbours touch it all round, except for a 1 cm gap on the left: less than the
+        // fingertips need, but the most room there is.
         let ring: Vec<Footprint> = [
-            (-0.045, 0.0),
+            (-0.055, 0.0),
             (0.045, 0.0),
             (0.0, -0.045),
             (0.0, 0.045),
@@ -275,8 +361,61 @@ mod tests {
         .map(|&(x, y)| Footprint::rectangle(Point2::new(x, y), 0.05, 0.05))
         .collect();
         let others: Vec<&Footprint> = ring.iter().collect();
-        let result =
-            PushPlanner::default().plan(&target, &others, &table(), &action(Direction::Away), 0);
+        let plan = PushPlanner::default()
+            .plan(
+                &target,
+                ON_TABLE,
+                &others,
+                &table(),
+                &action(Direction::Away),
+                0,
+            )
+            .unwrap();
+        assert!(plan.boxed_in, "{plan:?}");
+        assert!(plan.direction.x > 0.8, "from the free left side: {plan:?}");
+        assert!((plan.contact.x + 0.02).abs() < 1e-9, "{plan:?}");
+        // The front face starts at the contact: no approach gap is left.
+        let front = plan.start + plan.direction * 0.011;
+        assert!((front - plan.contact).norm() < 1e-9, "{plan:?}");
+    }
+
+    #[test]
+    fn a_free_contact_wins_over_a_boxed_in_one() {
+        let target = Footprint::rectangle(Point2::origin(), 0.04, 0.04);
+        // Boxed in on three sides, free on the right.
+        let ring: Vec<Footprint> = [(-0.045, 0.0), (0.0, -0.045), (0.0, 0.045)]
+            .iter()
+            .map(|&(x, y)| Footprint::rectangle(Point2::new(x, y), 0.05, 0.05))
+            .collect();
+        let others: Vec<&Footprint> = ring.iter().collect();
+        let plan = PushPlanner::default()
+            .plan(
+                &target,
+                ON_TABLE,
+                &others,
+                &table(),
+                &action(Direction::Away),
+                0,
+            )
+            .unwrap();
+        assert!(!plan.boxed_in, "{plan:?}");
+        assert!(
+            plan.direction.x < -0.5,
+            "from the free right side: {plan:?}"
+        );
+    }
+
+    #[test]
+    fn a_target_outside_the_workspace_has_no_push() {
+        let target = Footprint::rectangle(Point2::new(1.0, 1.0), 0.04, 0.04);
+        let result = PushPlanner::default().plan(
+            &target,
+            ON_TABLE,
+            &[],
+            &table(),
+            &action(Direction::Away),
+            0,
+        );
         assert!(
             matches!(result, Err(PlanError::NoFeasiblePush { .. })),
             "{result:?}"
@@ -284,24 +423,75 @@ mod tests {
     }
 
     #[test]
+    fn the_fingertips_meet_the_target_below_its_top() {
+        let p = PushPlanner::default();
+        // A tube lying on the table, 1.8 cm high: pushed at 9 mm, not over its top at 2 cm.
+        let low = Heights {
+            bottom: 0.01,
+            top: 0.018,
+        };
+        assert!((p.height(low, 0.02) - 0.009).abs() < 1e-12);
+        // A tall item keeps the requested height.
+        assert!((p.height(ON_TABLE, 0.02) - 0.02).abs() < 1e-12);
+        // Never into the table.
+        let flat = Heights {
+            bottom: 0.0,
+            top: 0.004,
+        };
+        assert_eq!(p.height(flat, 0.02), 0.005);
+        // A mug resting on the pile, seen from 6 to 10 cm: pushed at its middle.
+        let up = Heights {
+            bottom: 0.06,
+            top: 0.10,
+        };
+        assert!((p.height(up, 0.02) - 0.08).abs() < 1e-12);
+        let target = Footprint::rectangle(Point2::origin(), 0.04, 0.04);
+        let plan = p
+            .plan(&target, low, &[], &table(), &action(Direction::Away), 0)
+            .unwrap();
+        assert!((plan.height - 0.009).abs() < 1e-12, "{plan:?}");
+    }
+
+    #[test]
     fn random_pushes_are_seeded() {
         let target = Footprint::rectangle(Point2::origin(), 0.06, 0.03);
         let p = PushPlanner::default();
         let a = p
-            .plan(&target, &[], &table(), &action(Direction::Random), 7)
+            .plan(
+                &target,
+                ON_TABLE,
+                &[],
+                &table(),
+                &action(Direction::Random),
+                7,
+            )
             .unwrap();
         let b = p
-            .plan(&target, &[], &table(), &action(Direction::Random), 7)
+            .plan(
+                &target,
+                ON_TABLE,
+                &[],
+                &table(),
+                &action(Direction::Random),
+                7,
+            )
             .unwrap();
         assert_eq!(a, b);
         let distinct: std::collections::BTreeSet<String> = (0..16)
             .map(|s| {
                 format!(
                     "{:.3}",
-                    p.plan(&target, &[], &table(), &action(Direction::Random), s)
-                        .unwrap()
-                        .direction
-                        .x
+                    p.plan(
+                        &target,
+                        ON_TABLE,
+                        &[],
+                        &table(),
+                        &action(Direction::Random),
+                        s
+                    )
+                    .unwrap()
+                    .direction
+                    .x
                 )
             })
             .collect();
