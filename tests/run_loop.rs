@@ -205,3 +205,40 @@ fn run_writes_pictures_of_every_decision_and_the_arrangement() {
         assert!(dir.join(name).is_file(), "{name}");
     }
 }
+
+/// A unit that no push can reach (at the workspace corner) is left out of the decision and
+/// the strategy goes on with another; the episode does not end with `no_push`.
+#[test]
+fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
+    let scene = "seed = 4\n[pile]\nradius = 0.0\ntumble = false\n\
+                [[item]]\nshape = \"box\"\nsize = [0.04, 0.04, 0.04]\ncolor = [200, 30, 30]\n\
+                pattern = \"checker\"\n\
+                [[item]]\nshape = \"box\"\nsize = [0.08, 0.06, 0.04]\ncolor = [30, 30, 200]\n\
+                pattern = \"stripes\"\n";
+    let mut robot =
+        SimRobot::new(Scene::parse(scene, std::path::Path::new("corner.toml")).unwrap()).unwrap();
+    let w = robot.world_mut();
+    // Half outside the workspace corner (x <= 0.30, y >= -0.25): only the inner half is seen,
+    // and every push of it would start or end outside.
+    w.place(pile::robot::sim::ItemId(0), 0.285, -0.24, 0.0);
+    w.place(pile::robot::sim::ItemId(1), 0.0, 0.0, 0.0);
+    assert!(w.settle(2.0));
+    let file = "strategies/fixed.pile";
+    let program = common::program(file, &std::fs::read_to_string(file).unwrap());
+    let interp = Interpreter::new(&program, "fixed").unwrap();
+    let mut options = EpisodeOptions::for_strategy(&interp, 1);
+    options.max_cycles = 3;
+    let mut sink = MemorySink::default();
+    let result = run_episode(&interp, &mut robot, &options, "corner", &mut sink, &mut ()).unwrap();
+    let log = text(&sink.events);
+    let skipped = sink
+        .events
+        .iter()
+        .any(|e| matches!(e, Event::Act { action, .. } if action == "skip"));
+    assert!(skipped, "{log}");
+    assert_ne!(result.summary.end, "error", "{log}");
+    assert!(
+        result.summary.pushes >= 1,
+        "the other unit is pushed: {log}"
+    );
+}

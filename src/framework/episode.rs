@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use nalgebra::{Point2, Point3};
 
-use super::state::{History, Last, LoopContext, Tracked, footprint};
+use super::state::{History, Last, LoopContext, Tracked, footprint, heights, top_near};
 use super::timing::Timings;
 use super::trace::{EvaluationRow, Event, TraceSink, UnitRow};
 use crate::builtins::PerceptionKind;
@@ -45,6 +45,8 @@ pub struct EpisodeOptions {
     pub grasp: GraspPlanner,
     /// An item belongs to a unit (for scoring) when it covers this fraction of its pixels.
     pub item_fraction: f64,
+    /// Radius around the grasp centre whose highest point sets the grasp height, metres.
+    pub grasp_probe: f64,
 }
 
 impl EpisodeOptions {
@@ -84,6 +86,7 @@ impl EpisodeOptions {
             push: PushPlanner::default(),
             grasp: GraspPlanner::default(),
             item_fraction: 0.05,
+            grasp_probe: 0.02,
         }
     }
 }
@@ -172,6 +175,7 @@ pub fn run_episode(
         grasps: Vec::new(),
         lost: BTreeSet::new(),
         current: None,
+        unreachable: BTreeSet::new(),
     };
     let items = robot.ground_truth().map_or(0, |t| t.item_count()) as u32;
     let params = interp
@@ -260,10 +264,13 @@ struct Run<'a, 'p> {
     grasps: Vec<GraspRecord>,
     lost: BTreeSet<u32>,
     current: Option<(Observation, SceneState)>,
+    /// Units of the current observation that no push can reach.
+    unreachable: BTreeSet<perception::UnitId>,
 }
 
 impl Run<'_, '_> {
     fn observe(&mut self, robot: &mut dyn Robot) -> Result<(Observation, SceneState), Failure> {
+        self.unreachable.clear();
         let t = Instant::now();
         let observation = robot.observe()?;
         self.timings.observe += t.elapsed();
@@ -303,7 +310,8 @@ impl Run<'_, '_> {
             let t = Instant::now();
             let decision = {
                 let ctx =
-                    LoopContext::new(&scene, self.tracked.as_ref(), &self.last, &self.history);
+                    LoopContext::new(&scene, self.tracked.as_ref(), &self.last, &self.history)
+                        .without(self.unreachable.iter().copied());
                 self.interp.decide(&ctx)
             };
             self.timings.decide += t.elapsed();
@@ -321,7 +329,12 @@ impl Run<'_, '_> {
                 action,
             } = decision
             else {
-                return Ok("done");
+                // Units are left that no push can reach: not done.
+                return Ok(if self.unreachable.is_empty() {
+                    "done"
+                } else {
+                    "unreachable"
+                });
             };
             self.history.cycles = cycle;
             let target = perception::UnitId(target.0);
@@ -359,17 +372,48 @@ impl Run<'_, '_> {
             match action {
                 Action::Push(push) => {
                     let seed = self.options.seed ^ (u64::from(cycle) << 32);
-                    let plan =
-                        self.options
-                            .push
-                            .plan(&footprint(unit), &others, &bounds, &push, seed)?;
+                    let plan = match self.options.push.plan(
+                        &footprint(unit),
+                        heights(unit),
+                        &others,
+                        &bounds,
+                        &push,
+                        seed,
+                    ) {
+                        Ok(plan) => plan,
+                        Err(e @ crate::planning::PlanError::NoFeasiblePush { .. }) => {
+                            // No push of this unit stays in the workspace (a unit at its edge):
+                            // the strategy decides again without it until the scene changes.
+                            trace(sink.record(&Event::Act {
+                                cycle,
+                                confident,
+                                action: "skip".into(),
+                                plan: format!(
+                                    "{e}; unit {} is left out until the scene changes",
+                                    target.0
+                                ),
+                            }))?;
+                            self.unreachable.insert(target);
+                            if self.tracked.as_ref().is_some_and(|t| t.unit == target) {
+                                self.tracked = None;
+                            }
+                            continue;
+                        }
+                        Err(e) => return Err(e.into()),
+                    };
                     let text = format!(
-                        "from ({:.3}, {:.3}) m toward {:.0} deg, {:.1} cm (target moves {:.1} cm)",
+                        "from ({:.3}, {:.3}) m toward {:.0} deg, {:.1} cm (target moves {:.1} cm) at {:.1} cm{}",
                         plan.start.x,
                         plan.start.y,
                         plan.direction.y.atan2(plan.direction.x).to_degrees(),
                         plan.length * 100.0,
-                        plan.motion * 100.0
+                        plan.motion * 100.0,
+                        plan.height * 100.0,
+                        if plan.boxed_in {
+                            "; boxed in: from the freest side"
+                        } else {
+                            ""
+                        }
                     );
                     trace(sink.record(&Event::Act {
                         cycle,
@@ -399,10 +443,11 @@ impl Run<'_, '_> {
                     self.current = Some((after_obs, after_scene));
                 }
                 Action::Grasp(grasp) => {
-                    let plan = self
-                        .options
-                        .grasp
-                        .plan(&footprint(unit), unit.height, &grasp);
+                    // The fingers go down to half the height of what lies under the grasp
+                    // centre (to the table over a gap), not of the unit's highest point.
+                    let print = footprint(unit);
+                    let under = top_near(unit, print.centroid, self.options.grasp_probe);
+                    let plan = self.options.grasp.plan(&print, under, &grasp);
                     let opening = plan.opening.min(robot.max_opening());
                     let text = format!(
                         "at ({:.3}, {:.3}) m, closing along {:.0} deg, opening {:.1} cm (unit {:.1} cm wide)",

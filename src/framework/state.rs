@@ -6,8 +6,8 @@ use nalgebra::Point2;
 use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{DecisionContext, UnitId, Value};
 use crate::perception::{self, Accumulated, SceneState, SpatialUnit};
-use crate::planning::Footprint;
 use crate::planning::geometry::moments;
+use crate::planning::{Footprint, Heights};
 
 /// The target being tested and what has been done to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,6 +49,41 @@ pub fn footprint(unit: &SpatialUnit) -> Footprint {
     let polygon = unit.footprint.clone();
     let centroid = Point2::new(unit.centroid.x, unit.centroid.y);
     Footprint { polygon, centroid }
+}
+
+/// The heights of a unit's points above the table, for the push planner.
+pub fn heights(unit: &SpatialUnit) -> Heights {
+    let (bottom, top) = unit
+        .cloud
+        .points
+        .iter()
+        .map(|p| f64::from(p.z))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), z| {
+            (lo.min(z), hi.max(z))
+        });
+    if bottom.is_finite() {
+        Heights { bottom, top }
+    } else {
+        Heights {
+            bottom: 0.0,
+            top: unit.height,
+        }
+    }
+}
+
+/// The highest point of `unit` within `radius` of `center` on the table plane (0 when
+/// none is that close: the grasp centre lies over a gap of the unit).
+pub fn top_near(unit: &SpatialUnit, center: Point2<f64>, radius: f64) -> f64 {
+    let r2 = radius * radius;
+    unit.cloud
+        .points
+        .iter()
+        .filter(|p| {
+            let (dx, dy) = (f64::from(p.x) - center.x, f64::from(p.y) - center.y);
+            dx * dx + dy * dy <= r2
+        })
+        .map(|p| f64::from(p.z))
+        .fold(0.0, f64::max)
 }
 
 /// Extents of a footprint along and across its principal axis: (length, width).
@@ -113,6 +148,7 @@ pub struct LoopContext<'a> {
     tracked: Option<&'a Tracked>,
     last: &'a Last,
     history: &'a History,
+    left_out: Vec<UnitId>,
 }
 
 impl<'a> LoopContext<'a> {
@@ -148,7 +184,15 @@ impl<'a> LoopContext<'a> {
             tracked,
             last,
             history,
+            left_out: Vec::new(),
         }
+    }
+
+    /// The same context without these units: the strategy does not see them (units the
+    /// robot cannot act on in this observation).
+    pub fn without(mut self, units: impl IntoIterator<Item = perception::UnitId>) -> Self {
+        self.left_out = units.into_iter().map(|u| UnitId(u.0)).collect();
+        self
     }
 
     fn index(&self, unit: UnitId) -> Option<usize> {
@@ -158,7 +202,12 @@ impl<'a> LoopContext<'a> {
 
 impl DecisionContext for LoopContext<'_> {
     fn units(&self) -> Vec<UnitId> {
-        self.scene.units.iter().map(|u| UnitId(u.id.0)).collect()
+        self.scene
+            .units
+            .iter()
+            .map(|u| UnitId(u.id.0))
+            .filter(|u| !self.left_out.contains(u))
+            .collect()
     }
 
     fn unit_field(&self, unit: UnitId, attr: UnitAttr) -> Option<f64> {
