@@ -44,11 +44,24 @@ pub type Last = crate::eval::LastSnapshot;
 /// Episode counts (the language's `history`).
 pub type History = crate::eval::HistorySnapshot;
 
-/// A unit's footprint for planning.
+/// A unit's footprint for planning, with a sample of its points.
 pub fn footprint(unit: &SpatialUnit) -> Footprint {
     let polygon = unit.footprint.clone();
     let centroid = Point2::new(unit.centroid.x, unit.centroid.y);
-    Footprint { polygon, centroid }
+    // At most about 2000 points, evenly strided: enough to find where the fingertips meet it.
+    let step = unit.cloud.points.len().div_ceil(2000).max(1);
+    let points = unit
+        .cloud
+        .points
+        .iter()
+        .step_by(step)
+        .map(|p| p.cast::<f64>())
+        .collect();
+    Footprint {
+        polygon,
+        centroid,
+        points,
+    }
 }
 
 /// The heights of a unit's points above the table, for the push planner.

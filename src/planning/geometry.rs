@@ -1,7 +1,7 @@
 //! Planar geometry of footprints: polygons on the table plane, rays against them, and their
 //! area moments.
 
-use nalgebra::{Matrix2, Point2, Vector2};
+use nalgebra::{Matrix2, Point2, Point3, Vector2};
 
 /// A unit's footprint on the table plane (table frame, metres): a simple polygon and its
 /// centroid.
@@ -11,6 +11,9 @@ pub struct Footprint {
     pub polygon: Vec<Point2<f64>>,
     /// Area centroid.
     pub centroid: Point2<f64>,
+    /// The unit's points (table frame), where known (a sample is enough); empty for a bare
+    /// polygon. The polygon is their convex hull, so parts of it may be empty space.
+    pub points: Vec<Point3<f64>>,
 }
 
 impl Footprint {
@@ -18,7 +21,11 @@ impl Footprint {
     /// degenerate polygons).
     pub fn new(polygon: Vec<Point2<f64>>) -> Footprint {
         let centroid = moments(&polygon).map_or_else(|| vertex_mean(&polygon), |m| m.centroid);
-        Footprint { polygon, centroid }
+        Footprint {
+            polygon,
+            centroid,
+            points: Vec::new(),
+        }
     }
 
     /// An axis-aligned rectangle (for tests and simple scenes).

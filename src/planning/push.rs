@@ -43,6 +43,9 @@ impl Default for PushPlanner {
     }
 }
 
+/// Width of the two closed fingertips across the push, metres (two 1 cm pads).
+const FINGERTIPS_WIDTH: f64 = 0.02;
+
 /// Heights of the target's visible points above the table, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heights {
@@ -105,6 +108,10 @@ impl PushPlanner {
     /// so that they meet a low item below its top instead of passing over it, and raised to
     /// the middle of a target resting on other units (its lowest point above that height),
     /// so that the push moves the target rather than what it rests on.
+    ///
+    /// With the target's points in the footprint, each contact moves in from the hull to
+    /// where the fingertips meet the first of them, and a contact whose path meets none is
+    /// not used.
     pub fn plan(
         &self,
         target: &Footprint,
@@ -128,6 +135,14 @@ impl PushPlanner {
                 continue;
             }
             let direction = to_centroid / distance;
+            // The footprint is a convex hull: the fingertips meet the target where its first
+            // points at or above their height lie on their path, which may be inside the hull
+            // (a push into a concavity of a heap meets nothing at the hull).
+            let Some(reach) = self.first_hit(target, contact, direction, distance, height) else {
+                continue;
+            };
+            let contact = contact + direction * reach;
+            let distance = distance - reach;
             // Small units still get a push worth observing.
             let motion = distance
                 .min(action.max_length)
@@ -190,6 +205,35 @@ impl PushPlanner {
             Direction::Random => &free[(splitmix(seed) % free.len() as u64) as usize],
         };
         Ok(chosen.plan)
+    }
+
+    /// How far along `direction` from the hull point `contact` the fingertips at `height`
+    /// meet the target's points (those at or above that height within half a fingertip
+    /// width of the path), up to `distance` (the centroid); 0 without points, `None` when
+    /// the path meets none of them.
+    fn first_hit(
+        &self,
+        target: &Footprint,
+        contact: Point2<f64>,
+        direction: Vector2<f64>,
+        distance: f64,
+        height: f64,
+    ) -> Option<f64> {
+        if target.points.is_empty() {
+            return Some(0.0);
+        }
+        let half_width = 0.5 * FINGERTIPS_WIDTH;
+        target
+            .points
+            .iter()
+            .filter(|p| p.z >= height)
+            .filter_map(|p| {
+                let d = Point2::new(p.x, p.y) - contact;
+                let along = d.dot(&direction);
+                let across = (d - direction * along).norm();
+                (across <= half_width && (0.0..=distance).contains(&along)).then_some(along)
+            })
+            .min_by(f64::total_cmp)
     }
 
     /// The fingertip height for a target with these heights and a requested height.
@@ -450,6 +494,53 @@ mod tests {
             .plan(&target, low, &[], &table(), &action(Direction::Away), 0)
             .unwrap();
         assert!((plan.height - 0.009).abs() < 1e-12, "{plan:?}");
+    }
+
+    /// A 6 cm square footprint whose points fill only its right part (x from -5 mm), 4 cm
+    /// high: the left part of the hull is empty space.
+    fn half_filled() -> Footprint {
+        let mut f = Footprint::rectangle(Point2::origin(), 0.06, 0.06);
+        for i in 0..=35 {
+            for j in 0..=60 {
+                let (x, y) = (-0.005 + 0.001 * f64::from(i), -0.03 + 0.001 * f64::from(j));
+                f.points.push(nalgebra::Point3::new(x, y, 0.04));
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn the_fingertips_meet_the_first_points_on_their_path() {
+        let p = PushPlanner::default();
+        let f = half_filled();
+        let (c, d) = (Point2::new(-0.03, 0.0), Vector2::new(1.0, 0.0));
+        let reach = p.first_hit(&f, c, d, 0.03, 0.02).unwrap();
+        assert!((reach - 0.025).abs() < 1e-9, "{reach}");
+        // Points lower than the fingertips are passed over.
+        assert_eq!(p.first_hit(&f, c, d, 0.03, 0.05), None);
+        // A bare polygon is trusted.
+        let bare = Footprint::rectangle(Point2::origin(), 0.06, 0.06);
+        assert_eq!(p.first_hit(&bare, c, d, 0.03, 0.02), Some(0.0));
+        // Planned pushes touch the points, not the empty part of the hull.
+        for seed in 0..8 {
+            let plan = p
+                .plan(
+                    &f,
+                    ON_TABLE,
+                    &[],
+                    &table(),
+                    &action(Direction::Random),
+                    seed,
+                )
+                .unwrap();
+            // Some point lies at the contact, across the fingertips' 2 cm front.
+            let front = f.points.iter().any(|q| {
+                let v = Point2::new(q.x, q.y) - plan.contact;
+                let along = v.dot(&plan.direction);
+                along.abs() < 0.002 && (v - plan.direction * along).norm() <= 0.01 + 1e-9
+            });
+            assert!(front, "{plan:?}");
+        }
     }
 
     #[test]
