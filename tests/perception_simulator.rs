@@ -7,7 +7,7 @@
 use nalgebra::Point2;
 
 use pile::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use pile::framework::state::footprint;
+use pile::framework::state::{footprint, heights};
 use pile::observation::Observation;
 use pile::perception::{
     EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
@@ -84,7 +84,14 @@ impl Bench {
             height: 0.02,
         };
         let plan = PushPlanner::default()
-            .plan(&footprint(unit), &others, &bounds, &action, 1)
+            .plan(
+                &footprint(unit),
+                heights(unit),
+                &others,
+                &bounds,
+                &action,
+                1,
+            )
             .ok()?;
         self.robot
             .push(&PushCommand {

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use super::error::ExperimentError;
 use super::roc::{Roc, RocPoint, Scored};
 use crate::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use crate::framework::state::footprint;
+use crate::framework::state::{footprint, heights};
 use crate::observation::Observation;
 use crate::perception::likelihood::{TrainingPush, TrainingRecord};
 use crate::perception::{
@@ -58,6 +58,9 @@ pub struct TrainOptions {
     pub smoothing: f64,
     /// Single-push ratios are clamped to this range.
     pub ratio_clamp: (f64, f64),
+    /// A motion class with fewer pushes than this of either label is left uninformative
+    /// (ratio 1), see [`LikelihoodModel::uninformative_below`].
+    pub min_per_label: usize,
     /// The decision threshold r marked on the ROC curves (the paper: 6).
     pub threshold: f64,
     /// ROC curves for 1 to this many pushes (the paper: 5).
@@ -81,6 +84,7 @@ impl Default for TrainOptions {
             small_motion_max: 0.01,
             smoothing: 1.0,
             ratio_clamp: (0.05, 20.0),
+            min_per_label: 10,
             threshold: 6.0,
             roc_pushes: 5,
             max_push: 0.04,
@@ -184,6 +188,8 @@ pub struct Training {
     pub model: LikelihoodModel,
     /// ROC curves for 1 to `roc_pushes` pushes.
     pub curves: Vec<Curve>,
+    /// Motion classes left uninformative for lack of data on one label.
+    pub uninformative: Vec<String>,
     /// The options used.
     pub options: TrainOptions,
 }
@@ -246,6 +252,7 @@ pub fn train(
         options.smoothing,
         options.ratio_clamp,
     )?;
+    let uninformative = model.uninformative_below(&pushes, options.min_per_label);
     let curves = curves(&sequences, &model, options.roc_pushes, options.threshold);
     model.training = Some(TrainingRecord {
         command: String::new(),
@@ -261,10 +268,15 @@ pub fn train(
         threshold: options.threshold,
         auc: curves.iter().map(|c| round(c.auc, 4)).collect(),
     });
+    let uninformative = uninformative
+        .iter()
+        .map(|c| format!("{c:?}").to_lowercase())
+        .collect();
     Ok(Training {
         sequences,
         model,
         curves,
+        uninformative,
         options: options.clone(),
     })
 }
@@ -343,11 +355,18 @@ impl Training {
                 o.smoothing,
                 o.small_motion_max * 100.0
             ),
-            format!(
-                "ROC of \"cumulative ratio > {}\" on these sequences (Fig. 7):",
-                o.threshold
-            ),
         ];
+        for class in &self.uninformative {
+            head.push(format!(
+                "[{class}] has fewer than {} pushes of one label: both histograms are the pooled \
+                 one (ratio 1, no evidence).",
+                o.min_per_label
+            ));
+        }
+        head.push(format!(
+            "ROC of \"cumulative ratio > {}\" on these sequences (Fig. 7):",
+            o.threshold
+        ));
         for c in &self.curves {
             head.push(format!(
                 "  {} push{}: {} sequences, AUC {:.3}, TPR {:.2}, FPR {:.2}",
@@ -444,6 +463,7 @@ pub fn record_sequence(
         let others: Vec<&Footprint> = others.iter().collect();
         let plan = match planner.plan(
             &footprint(unit),
+            heights(unit),
             &others,
             &bounds,
             &action,

@@ -212,6 +212,47 @@ impl LikelihoodModel {
     }
 }
 
+impl LikelihoodModel {
+    /// Makes every motion class with fewer than `min` pushes of either label uninformative:
+    /// both labels get the class's pooled histogram, so its ratio is 1. Too few pushes of
+    /// one label say nothing about that label (isolated single items, for one, always slide
+    /// the whole push, so training sees no small motions of single items); smoothing alone
+    /// would read the empty label as uniform and bias every ratio. Returns the classes
+    /// changed.
+    pub fn uninformative_below(&mut self, pushes: &[TrainingPush], min: usize) -> Vec<MotionClass> {
+        let bins = self.edges.len() - 1;
+        let mut changed = Vec::new();
+        for class in [MotionClass::Small, MotionClass::Large] {
+            let of_class: Vec<&TrainingPush> = pushes
+                .iter()
+                .filter(|p| self.class_of(p.translation) == class)
+                .collect();
+            let singles = of_class.iter().filter(|p| p.single).count();
+            if singles >= min && of_class.len() - singles >= min {
+                continue;
+            }
+            let mut pooled = vec![1.0; bins];
+            for p in &of_class {
+                let b = self.edges[1..bins]
+                    .iter()
+                    .take_while(|&&e| p.match_fraction >= e)
+                    .count();
+                pooled[b] += 1.0;
+            }
+            let total: f64 = pooled.iter().sum();
+            let pooled: Vec<f64> = pooled.into_iter().map(|x| x / total).collect();
+            let h = match class {
+                MotionClass::Small => &mut self.small,
+                MotionClass::Large => &mut self.large,
+            };
+            h.single = pooled.clone();
+            h.multiple = pooled;
+            changed.push(class);
+        }
+        changed
+    }
+}
+
 /// The ratio accumulated over the pushes on one target.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Accumulated {
@@ -283,6 +324,27 @@ mod tests {
         // An empty bin holds only the smoothing: (0 + 1) / 20 single vs (0 + 1) / 21.
         assert!((m.ratio_of(0.03, 0.05) - 21.0 / 20.0).abs() < 1e-9);
         assert_eq!(LikelihoodModel::from_toml(&m.to_toml()).unwrap(), m);
+    }
+
+    #[test]
+    fn a_class_with_too_few_pushes_of_a_label_says_nothing() {
+        let mut v = pushes();
+        // Only large motions of single items: small motions have no single-item data.
+        v.retain(|p| !(p.single && p.translation < 0.01));
+        let mut m = LikelihoodModel::fit(&v, 0.01, 10, 1.0, (0.1, 5.0)).unwrap();
+        assert!(
+            m.ratio_of(0.005, 0.6) < 1.0,
+            "the uniform guess biases the ratio"
+        );
+        assert_eq!(m.uninformative_below(&v, 5), vec![MotionClass::Small]);
+        for f in [0.05, 0.55, 0.97] {
+            assert_eq!(m.ratio_of(0.005, f), 1.0);
+        }
+        assert_eq!(
+            m.ratio_of(0.03, 0.97),
+            5.0,
+            "large motions keep their evidence"
+        );
     }
 
     #[test]
