@@ -50,8 +50,8 @@ pub struct TrainOptions {
     pub repeats: u32,
     /// Pushes per sequence, drawn uniformly from this range (the paper: 5-12).
     pub pushes: (u32, u32),
-    /// Histogram bins over the match fraction.
-    pub bins: usize,
+    /// Histogram bin edges over the match fraction, increasing from 0 to 1.
+    pub edges: Vec<f64>,
     /// Translation (metres) separating small from large motions.
     pub small_motion_max: f64,
     /// Laplace smoothing added to every histogram bin.
@@ -80,7 +80,10 @@ impl Default for TrainOptions {
             seed: 2012,
             repeats: 8,
             pushes: (5, 12),
-            bins: 10,
+            // Tenths, and finer above 0.9 where single items and rigidly moving piles differ.
+            edges: vec![
+                0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.98, 1.0,
+            ],
             small_motion_max: 0.01,
             smoothing: 1.0,
             ratio_clamp: (0.05, 20.0),
@@ -245,10 +248,10 @@ pub fn train(
             pushes.len()
         )));
     }
-    let mut model = LikelihoodModel::fit(
+    let mut model = LikelihoodModel::fit_edges(
         &pushes,
         options.small_motion_max,
-        options.bins,
+        &options.edges,
         options.smoothing,
         options.ratio_clamp,
     )?;
@@ -349,9 +352,9 @@ impl Training {
                  sequences ended at a topology change (later pushes discarded)."
             ),
             format!(
-                "Histograms: {} bins of the best match fraction, add-{} smoothing, small motions = \
-                 best-transform translation below {:.0} cm.",
-                o.bins,
+                "Histograms: {} bins of the best match fraction (edges below), add-{} smoothing, \
+                 small motions = best-transform translation below {:.0} cm.",
+                o.edges.len() - 1,
                 o.smoothing,
                 o.small_motion_max * 100.0
             ),

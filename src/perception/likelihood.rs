@@ -171,22 +171,42 @@ impl LikelihoodModel {
         Some((self.class_of(t), self.ratio_of(t, f)))
     }
 
-    /// Fits histograms from labelled pushes with add-`smoothing` (Laplace) counts.
+    /// Fits histograms of `bins` equal bins from labelled pushes with add-`smoothing`
+    /// (Laplace) counts.
     pub fn fit(
         pushes: &[TrainingPush],
         small_motion_max: f64,
         bins: usize,
         smoothing: f64,
-        (ratio_min, ratio_max): (f64, f64),
+        clamp: (f64, f64),
     ) -> Result<LikelihoodModel, PerceptionError> {
         let bins = bins.max(1);
         let edges: Vec<f64> = (0..=bins).map(|k| k as f64 / bins as f64).collect();
+        Self::fit_edges(pushes, small_motion_max, &edges, smoothing, clamp)
+    }
+
+    /// Fits histograms over the bins between `edges` (increasing, from 0 to 1) from labelled
+    /// pushes with add-`smoothing` (Laplace) counts.
+    pub fn fit_edges(
+        pushes: &[TrainingPush],
+        small_motion_max: f64,
+        edges: &[f64],
+        smoothing: f64,
+        (ratio_min, ratio_max): (f64, f64),
+    ) -> Result<LikelihoodModel, PerceptionError> {
+        let bins = edges.len().saturating_sub(1).max(1);
+        let edges = edges.to_vec();
+        let bin_of = |f: f64| {
+            edges[1..bins]
+                .iter()
+                .take_while(|&&e| f >= e)
+                .count()
+        };
         let hist = |small: bool, single: bool| {
             let mut c = vec![smoothing; bins];
             for p in pushes {
                 if (p.translation < small_motion_max) == small && p.single == single {
-                    let b = ((p.match_fraction * bins as f64) as usize).min(bins - 1);
-                    c[b] += 1.0;
+                    c[bin_of(p.match_fraction)] += 1.0;
                 }
             }
             let total: f64 = c.iter().sum();
@@ -194,7 +214,7 @@ impl LikelihoodModel {
         };
         let m = LikelihoodModel {
             small_motion_max,
-            edges,
+            edges: edges.clone(),
             ratio_min,
             ratio_max,
             small: ClassHistograms {
