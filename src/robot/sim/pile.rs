@@ -27,6 +27,7 @@ pub struct PileReport {
 /// Builds the world of `scene`: the table, then the pile dropped and settled.
 pub fn build(scene: &Scene) -> Result<(SimWorld, PileReport), SimError> {
     let mut world = SimWorld::empty(scene);
+    world.rolling_resistance = false;
     let mut cache = AssetCache::default();
     let mut rng = ChaCha8Rng::seed_from_u64(scene.seed);
     let mut instances = Vec::new();
@@ -67,6 +68,7 @@ pub fn build(scene: &Scene) -> Result<(SimWorld, PileReport), SimError> {
     }
     let settled = world.settle(p.settle);
     world.set_damping(super::world::ACTION_DAMPING);
+    world.rolling_resistance = true;
     let report = PileReport {
         dropped: world.items.len(),
         skipped,

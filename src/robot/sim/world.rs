@@ -30,6 +30,8 @@ pub const ACTION_DAMPING: [f32; 2] = [0.1, 1.0];
 /// rolling resistance, so without it a pushed can or lemon rolls on until the damping
 /// stops it, often off the workspace.
 pub const ROLLING_RESISTANCE: f32 = 0.02;
+/// Angular speed under which an item counts as resting, rad/s.
+const REST_ANGVEL: f32 = 0.1;
 /// Collider user data marking the gripper's bodies (items use their index + 1).
 pub const GRIPPER_TAG: u128 = 1 << 100;
 
@@ -65,6 +67,9 @@ pub struct SimWorld {
     /// Simulated physics time, seconds.
     pub time: f64,
     pub(crate) frame: u64,
+    /// Whether rolling resistance acts (off while a pile is dropped: the build's heavy
+    /// damping settles it; on for the robot's actions).
+    pub rolling_resistance: bool,
 }
 
 impl SimWorld {
@@ -101,6 +106,7 @@ impl SimWorld {
             seed: scene.seed,
             time: 0.0,
             frame: 0,
+            rolling_resistance: true,
         }
     }
 
@@ -136,7 +142,9 @@ impl SimWorld {
 
     /// Advances the physics by one step.
     pub fn step(&mut self) {
-        self.resist_rolling();
+        if self.rolling_resistance {
+            self.resist_rolling();
+        }
         self.physics.step();
         self.time += f64::from(DT);
     }
@@ -168,15 +176,18 @@ impl SimWorld {
             let w = body.angvel();
             let rolling = Vector::new(w.x, w.y, 0.0);
             let speed = rolling.length();
-            if speed == 0.0 {
+            // Slower than what counts as resting: left to the damping and to sleeping, so
+            // that the resistance never keeps a resting pile busy.
+            if speed < REST_ANGVEL {
                 continue;
             }
             let impulse = ROLLING_RESISTANCE * body.mass() * g * radius * DT;
-            // The slowing of the body alone (about its largest horizontal inertia, so never
-            // more than it): when that stops the roll, stop it.
+            // The most this impulse can slow the body (about its smallest inertia): when that
+            // could stop or reverse the roll, stop it instead, so that a resting item does not
+            // jitter back and forth and never sleep.
             let inertia = body.mass_properties().local_mprops.principal_inertia();
-            let i_max = inertia.x.max(inertia.y).max(inertia.z).max(1e-9);
-            if impulse / i_max >= speed {
+            let i_min = inertia.x.min(inertia.y).min(inertia.z).max(1e-9);
+            if impulse / i_min >= speed {
                 body.set_angvel(Vector::new(0.0, 0.0, w.z), false);
             } else {
                 body.apply_torque_impulse(-rolling / speed * impulse, false);
@@ -208,7 +219,7 @@ impl SimWorld {
     pub fn at_rest(&self) -> bool {
         self.items.iter().all(|it| {
             let b = &self.physics.bodies[it.body];
-            b.is_sleeping() || (b.linvel().length() < 0.005 && b.angvel().length() < 0.1)
+            b.is_sleeping() || (b.linvel().length() < 0.005 && b.angvel().length() < REST_ANGVEL)
         })
     }
 
