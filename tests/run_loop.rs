@@ -9,11 +9,12 @@ use pile::eval::Interpreter;
 use pile::framework::{EpisodeOptions, Event, MemorySink, run_episode, trace};
 use pile::robot::sim::{Scene, SimRobot};
 
-/// The demo pile at 320 x 240 (fast, and enough for the loop).
+/// The demo pile at 640 x 480: the resolution the shipped likelihood model was trained at
+/// (match fractions run lower at 320 x 240, and the adaptive strategy would rarely be
+/// confident).
 fn demo(seed: u64) -> SimRobot {
     let mut scene = Scene::load("scenes/demo.toml").unwrap();
     scene.seed = seed;
-    scene.camera.downscale = 2;
     SimRobot::new(scene).unwrap()
 }
 

@@ -176,7 +176,8 @@ pub struct Summary {
     pub robot_seconds: f64,
     /// Interaction cycles.
     pub cycles: u32,
-    /// Why the episode ended: `done`, `cycle_limit`, `time_limit` or `error`.
+    /// Why the episode ended: `done`, `cycle_limit`, `time_limit`, `unreachable` (only units
+    /// no push can reach were left) or `error`.
     pub end: String,
 }
 
