@@ -196,12 +196,7 @@ impl LikelihoodModel {
     ) -> Result<LikelihoodModel, PerceptionError> {
         let bins = edges.len().saturating_sub(1).max(1);
         let edges = edges.to_vec();
-        let bin_of = |f: f64| {
-            edges[1..bins]
-                .iter()
-                .take_while(|&&e| f >= e)
-                .count()
-        };
+        let bin_of = |f: f64| edges[1..bins].iter().take_while(|&&e| f >= e).count();
         let hist = |small: bool, single: bool| {
             let mut c = vec![smoothing; bins];
             for p in pushes {
