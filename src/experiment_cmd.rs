@@ -26,6 +26,9 @@ pub(super) struct TrainArgs {
     /// Push sequences per scene, each on its own drop of the pile.
     #[arg(long, default_value_t = TrainOptions::default().repeats)]
     repeats: u32,
+    /// A motion class with fewer pushes than this of either label is left uninformative.
+    #[arg(long, default_value_t = TrainOptions::default().min_per_label)]
+    min_per_label: usize,
     /// The decision threshold r to mark on the ROC curves.
     #[arg(long, default_value_t = TrainOptions::default().threshold)]
     threshold: f64,
@@ -128,6 +131,7 @@ fn try_train(args: &TrainArgs) -> Result<(), ExperimentError> {
         seed: args.seed,
         repeats: args.repeats,
         threshold: args.threshold,
+        min_per_label: args.min_per_label,
         downscale: args.downscale,
         jobs: args.jobs.unwrap_or_else(cores),
         ..TrainOptions::default()

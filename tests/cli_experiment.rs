@@ -186,6 +186,8 @@ fn train_fits_a_model_that_records_how_it_was_made_and_draws_fig7() {
             "7".into(),
             "--downscale".into(),
             "2".into(),
+            "--min-per-label".into(),
+            "2".into(),
             "--jobs".into(),
             jobs.into(),
             "--out".into(),

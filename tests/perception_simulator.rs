@@ -4,16 +4,14 @@
 //! topology change that ground truth confirms; a textureless item still gets evidence from
 //! the shape-based module.
 
-use nalgebra::Point2;
-
 use pile::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use pile::framework::state::{footprint, heights};
+use pile::framework::state::{bounds, footprint, heights, other_footprints};
 use pile::observation::Observation;
 use pile::perception::{
     EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
     UnitId, View, evaluate, segment,
 };
-use pile::planning::{Bounds, Footprint, PushPlanner};
+use pile::planning::{Footprint, PushPlanner};
 use pile::robot::sim::SimRobot;
 use pile::robot::{GroundTruth, PushCommand, Robot};
 
@@ -64,19 +62,9 @@ impl Bench {
     /// Pushes `target` as every strategy does (clearance rule, up to 4 cm) and evaluates it.
     fn push(&mut self, target: UnitId, module: Module) -> Option<(Evidence, SceneState)> {
         let unit = self.units.unit(target).unwrap();
-        let others: Vec<Footprint> = self
-            .units
-            .units
-            .iter()
-            .filter(|u| u.id != target)
-            .map(footprint)
-            .collect();
+        let others = other_footprints(&self.units, target);
         let others: Vec<&Footprint> = others.iter().collect();
-        let w = self.robot.workspace();
-        let bounds = Bounds {
-            min: Point2::new(w.x_min, w.y_min),
-            max: Point2::new(w.x_max, w.y_max),
-        };
+        let bounds = bounds(&self.robot.workspace());
         let action = PushAction {
             unit: EvalUnitId(target.0),
             max_length: 0.04,

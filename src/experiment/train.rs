@@ -10,20 +10,19 @@
 
 use std::path::PathBuf;
 
-use nalgebra::Point2;
 use rayon::prelude::*;
 
 use super::error::ExperimentError;
 use super::roc::{Roc, RocPoint, Scored};
 use crate::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use crate::framework::state::{footprint, heights};
+use crate::framework::state::{bounds, footprint, heights, other_footprints};
 use crate::observation::Observation;
 use crate::perception::likelihood::{TrainingPush, TrainingRecord};
 use crate::perception::{
     EvaluateParams, LikelihoodModel, SceneState, SegmentParams, Target, Topology, View, evaluate,
     segment,
 };
-use crate::planning::{Bounds, Footprint, PushPlanner};
+use crate::planning::{Footprint, PushPlanner};
 use crate::robot::sim::{Scene, SimRobot};
 use crate::robot::{GroundTruth, PushCommand, Robot};
 
@@ -444,11 +443,7 @@ pub fn record_sequence(
     };
     let pixels = &units.unit(target).expect("a unit").cloud.pixels;
     sequence.items = robot.items_in_pixels(pixels, 0.05).len();
-    let w = robot.workspace();
-    let bounds = Bounds {
-        min: Point2::new(w.x_min, w.y_min),
-        max: Point2::new(w.x_max, w.y_max),
-    };
+    let bounds = bounds(&robot.workspace());
     let action = PushAction {
         unit: EvalUnitId(target.0),
         max_length: options.max_push,
@@ -457,12 +452,7 @@ pub fn record_sequence(
     };
     for k in 0..planned {
         let unit = units.unit(target).expect("the target is a unit");
-        let others: Vec<Footprint> = units
-            .units
-            .iter()
-            .filter(|u| u.id != target)
-            .map(footprint)
-            .collect();
+        let others = other_footprints(&units, target);
         let others: Vec<&Footprint> = others.iter().collect();
         let plan = match planner.plan(
             &footprint(unit),

@@ -8,9 +8,11 @@
 use std::collections::BTreeSet;
 use std::time::Instant;
 
-use nalgebra::{Point2, Point3};
+use nalgebra::Point3;
 
-use super::state::{History, Last, LoopContext, Tracked, footprint, heights, top_near};
+use super::state::{
+    History, Last, LoopContext, Tracked, bounds, footprint, heights, other_footprints, top_near,
+};
 use super::timing::Timings;
 use super::trace::{EvaluationRow, Event, TraceSink, UnitRow};
 use crate::builtins::PerceptionKind;
@@ -21,7 +23,7 @@ use crate::perception::{
     self, EvaluateParams, Evidence, LikelihoodModel, Module, MotionClass, SceneState,
     SegmentParams, Target, Topology, View, evaluate, segment,
 };
-use crate::planning::{Bounds, Footprint, GraspPlan, GraspPlanner, PushPlan, PushPlanner};
+use crate::planning::{Footprint, GraspPlan, GraspPlanner, PushPlan, PushPlanner};
 use crate::robot::{GraspCommand, PushCommand, Robot};
 
 /// Settings of one episode.
@@ -361,18 +363,9 @@ impl Run<'_, '_> {
             let unit = scene
                 .unit(target)
                 .expect("the strategy chose a unit of the scene");
-            let others: Vec<Footprint> = scene
-                .units
-                .iter()
-                .filter(|u| u.id != target)
-                .map(footprint)
-                .collect();
+            let others = other_footprints(&scene, target);
             let others: Vec<&Footprint> = others.iter().collect();
-            let w = robot.workspace();
-            let bounds = Bounds {
-                min: Point2::new(w.x_min, w.y_min),
-                max: Point2::new(w.x_max, w.y_max),
-            };
+            let bounds = bounds(&robot.workspace());
             match action {
                 Action::Push(push) => {
                     let seed = self.options.seed ^ (u64::from(cycle) << 32);

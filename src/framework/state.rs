@@ -7,7 +7,8 @@ use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{DecisionContext, UnitId, Value};
 use crate::perception::{self, Accumulated, SceneState, SpatialUnit};
 use crate::planning::geometry::moments;
-use crate::planning::{Footprint, Heights};
+use crate::planning::{Bounds, Footprint, Heights};
+use crate::robot::Workspace;
 
 /// The target being tested and what has been done to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +62,24 @@ pub fn footprint(unit: &SpatialUnit) -> Footprint {
         polygon,
         centroid,
         points,
+    }
+}
+
+/// The footprints of every unit of `scene` but `target`: the push planner's neighbours.
+pub fn other_footprints(scene: &SceneState, target: perception::UnitId) -> Vec<Footprint> {
+    scene
+        .units
+        .iter()
+        .filter(|u| u.id != target)
+        .map(footprint)
+        .collect()
+}
+
+/// A robot's workspace as the planners' bounds on the table.
+pub fn bounds(w: &Workspace) -> Bounds {
+    Bounds {
+        min: Point2::new(w.x_min, w.y_min),
+        max: Point2::new(w.x_max, w.y_max),
     }
 }
 
