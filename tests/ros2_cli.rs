@@ -14,7 +14,9 @@ use serde_json::Value;
 const PILE: &str = env!("CARGO_BIN_EXE_pile");
 const SCENE: &str = "scenes/demo.toml";
 const SEED: &str = "3";
-const STRATEGY: &str = "strategies/adaptive.pile";
+/// Fixed pushing: pushes and grasps, and at 320 x 240 it does not depend on the likelihood
+/// model (trained at 640 x 480), so the episode ends by counting every item.
+const STRATEGY: &str = "strategies/fixed.pile";
 
 /// Domain ids of this process: `base` and `base + 1` (other ROS 2 tests use other ranges).
 fn domains() -> (u16, u16) {
