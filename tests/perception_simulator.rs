@@ -162,8 +162,9 @@ fn items_shifting_against_each_other_match_worse_and_a_split_is_confirmed_by_gro
     let model = LikelihoodModel::shipped();
     let (mut shifted, mut splits) = (Vec::new(), 0);
     let piles = (1..=5).map(|s| ("scenes/train_multi_1.toml", s));
-    let piles = piles.chain((1..=3).map(|s| ("scenes/train_multi_3.toml", s)));
-    for (scene, seed) in piles.chain((1..=3).map(|s| ("scenes/train_multi_4.toml", s))) {
+    // Not train_multi_3: its scissors are YCB, read from ../shared only when present.
+    let piles = piles.chain((1..=5).map(|s| ("scenes/train_multi_2.toml", s)));
+    for (scene, seed) in piles.chain((1..=5).map(|s| ("scenes/train_multi_4.toml", s))) {
         let mut b = Bench::new(scene, seed);
         let Some(mut target) = b.largest() else {
             continue;
@@ -171,7 +172,7 @@ fn items_shifting_against_each_other_match_worse_and_a_split_is_confirmed_by_gro
         if b.items_in(target).len() < 2 {
             continue;
         }
-        for _ in 0..5 {
+        for _ in 0..6 {
             let distances = b.pair_distances();
             let Some((ev, _before)) = b.push(target, Module::Sparse) else {
                 break;

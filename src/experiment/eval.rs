@@ -150,12 +150,7 @@ pub fn run_all(
             "downscale must be 1, 2 or 4, not {d}"
         )));
     }
-    // Every scene must load before the first episode starts.
-    let scenes = options
-        .scenes
-        .iter()
-        .map(Scene::load)
-        .collect::<Result<Vec<_>, _>>()?;
+    let scenes = super::load_scenes(&options.scenes)?;
     if let Some(out) = &options.out {
         for dir in ["traces", "arrangements"] {
             let d = out.join(dir);
@@ -170,10 +165,7 @@ pub fn run_all(
             }
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs.max(1))
-        .build()
-        .map_err(|e| ExperimentError::BadOption(format!("thread pool: {e}")))?;
+    let pool = super::pool(options.jobs)?;
     let episodes = pool.install(|| {
         plan.par_iter()
             .map(|&(interp, scene, seed)| {

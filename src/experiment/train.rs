@@ -213,21 +213,13 @@ pub fn train(
             "pushes per sequence must be a range 1 <= min <= max, not {lo}..{hi}"
         )));
     }
-    // Fail on a bad scene before any work starts.
-    let scenes = options
-        .scenes
-        .iter()
-        .map(Scene::load)
-        .collect::<Result<Vec<_>, _>>()?;
+    let scenes = super::load_scenes(&options.scenes)?;
     let jobs: Vec<(usize, &Scene, u32)> = scenes
         .iter()
         .enumerate()
         .flat_map(|(i, s)| (0..options.repeats).map(move |r| (i, s, r)))
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs.max(1))
-        .build()
-        .map_err(|e| ExperimentError::BadOption(format!("thread pool: {e}")))?;
+    let pool = super::pool(options.jobs)?;
     let sequences = pool.install(|| {
         jobs.par_iter()
             .map(|&(i, scene, r)| {
