@@ -5,7 +5,7 @@
 //! the shape-based module.
 
 use pile::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use pile::framework::state::{bounds, footprint, heights, other_footprints};
+use pile::framework::state::{bounds, crop, footprint, heights, other_footprints};
 use pile::observation::Observation;
 use pile::perception::{
     EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
@@ -117,7 +117,7 @@ fn observe(robot: &mut SimRobot) -> (Observation, SceneState) {
     let obs = robot.observe().unwrap();
     let w = robot.workspace();
     let params = SegmentParams {
-        workspace: Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32)),
+        workspace: Some(crop(&w)),
         ..SegmentParams::default()
     };
     let units = segment(&obs, &params).unwrap();

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::error::ExperimentError;
 use super::roc::{Roc, RocPoint, Scored};
 use crate::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use crate::framework::state::{bounds, footprint, heights, other_footprints};
+use crate::framework::state::{bounds, crop, footprint, heights, other_footprints};
 use crate::observation::Observation;
 use crate::perception::likelihood::{TrainingPush, TrainingRecord};
 use crate::perception::{
@@ -520,7 +520,7 @@ fn observe(
     let observation = robot.observe()?;
     let w = robot.workspace();
     let mut params = params.clone();
-    params.workspace = Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32));
+    params.workspace = Some(crop(&w));
     let scene = segment(&observation, &params)?;
     Ok((observation, scene))
 }

@@ -11,7 +11,8 @@ use std::time::Instant;
 use nalgebra::Point3;
 
 use super::state::{
-    History, Last, LoopContext, Tracked, bounds, footprint, heights, other_footprints, top_near,
+    History, Last, LoopContext, Tracked, bounds, crop, footprint, heights, other_footprints,
+    top_near,
 };
 use super::timing::Timings;
 use super::trace::{EvaluationRow, Event, TraceSink, UnitRow};
@@ -285,7 +286,7 @@ impl Run<'_, '_> {
         // are not spatial units.
         let w = robot.workspace();
         let mut params = self.options.segment.clone();
-        params.workspace = Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32));
+        params.workspace = Some(crop(&w));
         let scene = segment(&observation, &params)?;
         self.timings.segment += t.elapsed();
         Ok((observation, scene))

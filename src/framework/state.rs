@@ -83,6 +83,12 @@ pub fn bounds(w: &Workspace) -> Bounds {
     }
 }
 
+/// A robot's workspace as segmentation's crop (`SegmentParams::workspace`): only the
+/// workspace holds the pile; the arrangement area and the rest of the table are not units.
+pub fn crop(w: &Workspace) -> [f32; 4] {
+    [w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32)
+}
+
 /// The heights of a unit's points above the table, for the push planner.
 pub fn heights(unit: &SpatialUnit) -> Heights {
     let (bottom, top) = unit
