@@ -36,3 +36,4 @@ pub mod source;
 pub mod stdlib;
 pub mod strategies;
 pub mod syntax;
+pub mod vocab;

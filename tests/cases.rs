@@ -77,7 +77,7 @@ fn param_overrides() {
     {
         let args: Vec<String> = line.split_whitespace().map(String::from).collect();
         out.push_str(&format!("--set {}\n", args.join(" --set ")));
-        match pile::eval::parse_overrides(strategy, &args) {
+        match pile::check::parse_overrides(strategy, &args) {
             Ok(values) => out.push_str(&format!("{values:?}\n\n")),
             Err(d) => out.push_str(&common::render_diagnostics(&d)),
         }

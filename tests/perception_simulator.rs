@@ -5,7 +5,7 @@
 //! the shape-based module.
 
 use pile::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use pile::framework::state::{bounds, crop, footprint, heights, other_footprints};
+use pile::framework::geometry::{bounds, crop, footprint, heights, other_footprints};
 use pile::observation::Observation;
 use pile::perception::{
     EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,

@@ -5,6 +5,7 @@
 use proptest::prelude::*;
 
 use pile::eval::{ContextSnapshot, Interpreter, LastSnapshot, Limits, UnitSnapshot};
+use pile::vocab::{ActionKind, Topology};
 
 fn check_never_panics(text: &str) {
     match pile::check::check_source("fuzz.pile", text) {
@@ -61,8 +62,8 @@ fn contexts() -> Vec<ContextSnapshot> {
             units: vec![unit(1, 0.003), unit(2, 0.001)],
             last_target: Some(1),
             last: LastSnapshot {
-                action: "push".into(),
-                topology: "matched".into(),
+                action: ActionKind::Push,
+                topology: Topology::Matched,
                 matched: true,
                 ..LastSnapshot::default()
             },

@@ -118,10 +118,9 @@ fn comparable(events: &[Value]) -> Vec<(Value, f64)> {
             let mut time = 0.0;
             match o["event"].as_str().unwrap() {
                 "lost" | "end" => return None,
+                // Ground truth is the simulator's alone.
                 "grasp" => {
-                    for k in ["outcome", "target_items", "grasped_items"] {
-                        o.remove(k);
-                    }
+                    o.remove("truth");
                 }
                 "observe" => time = o.remove("time").unwrap().as_f64().unwrap(),
                 _ => {}

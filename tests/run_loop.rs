@@ -6,8 +6,11 @@ mod common;
 use std::process::Command;
 
 use pile::eval::Interpreter;
-use pile::framework::{EpisodeOptions, Event, MemorySink, run_episode, trace};
+use pile::experiment::Scoring;
+use pile::framework::trace::ActRow;
+use pile::framework::{EpisodeOptions, Event, MemorySink, Observers, run_episode, trace};
 use pile::robot::sim::{Scene, SimRobot};
+use pile::vocab::EndReason;
 
 /// The demo pile at 640 x 480: the resolution the shipped likelihood model was trained at
 /// (match fractions run lower at 320 x 240, and the adaptive strategy would rarely be
@@ -18,16 +21,23 @@ fn demo(seed: u64) -> SimRobot {
     SimRobot::new(scene).unwrap()
 }
 
-fn episode(file: &str, seed: u64, max_cycles: u32) -> (Vec<Event>, pile::framework::EpisodeResult) {
+/// The episode with its events and its scored grasps.
+fn episode(
+    file: &str,
+    seed: u64,
+    max_cycles: u32,
+) -> (Vec<Event>, pile::framework::EpisodeResult, Scoring) {
     let text = std::fs::read_to_string(file).unwrap();
     let program = common::program(file, &text);
     let interp = Interpreter::new(&program, &program.strategies[0].name).unwrap();
     let mut options = EpisodeOptions::for_strategy(&interp, seed);
     options.max_cycles = max_cycles;
     let mut robot = demo(seed);
-    let mut sink = MemorySink::default();
-    let result = run_episode(&interp, &mut robot, &options, "demo", &mut sink, &mut ()).unwrap();
-    (sink.events, result)
+    let (mut sink, mut scoring) = (MemorySink::default(), Scoring::default());
+    let mut observers = Observers::new(vec![&mut scoring, &mut sink]);
+    let result = run_episode(&interp, &mut robot, &options, "demo", &mut observers).unwrap();
+    drop(observers);
+    (sink.events, result, scoring)
 }
 
 fn text(events: &[Event]) -> String {
@@ -42,10 +52,10 @@ fn traces_of_the_shipped_strategies() {
         ("strategies/adaptive.pile", 40),
         ("strategies/shape_based.pile", 40),
     ] {
-        let (events, result) = episode(file, 1, cycles);
+        let (events, result, scoring) = episode(file, 1, cycles);
         let s = &result.summary;
         // Every grasp is scored, counts add up, and the trace ends with the summary.
-        assert_eq!(s.grasp_attempts as usize, result.grasps.len(), "{file}");
+        assert_eq!(s.grasp_attempts as usize, scoring.grasps.len(), "{file}");
         let o = &s.outcomes;
         assert_eq!(
             o.single + o.lucky + o.cluttered + o.multiple + o.empty_single + o.empty_multiple,
@@ -56,7 +66,7 @@ fn traces_of_the_shipped_strategies() {
             "{file}: {s:?}"
         );
         assert!(matches!(events.last(), Some(Event::End { .. })), "{file}");
-        assert_ne!(s.end, "error", "{file}:\n{}", text(&events));
+        assert_ne!(s.end, EndReason::Error, "{file}:\n{}", text(&events));
         if file.contains("grasp_only") {
             assert_eq!(s.pushes, 0, "grasping only never pushes");
         }
@@ -69,8 +79,8 @@ fn traces_of_the_shipped_strategies() {
 
 #[test]
 fn the_same_seed_gives_the_same_trace() {
-    let (a, _) = episode("strategies/adaptive.pile", 2, 8);
-    let (b, _) = episode("strategies/adaptive.pile", 2, 8);
+    let (a, ..) = episode("strategies/adaptive.pile", 2, 8);
+    let (b, ..) = episode("strategies/adaptive.pile", 2, 8);
     assert_eq!(a, b);
 }
 
@@ -230,14 +240,19 @@ fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
     let mut options = EpisodeOptions::for_strategy(&interp, 1);
     options.max_cycles = 3;
     let mut sink = MemorySink::default();
-    let result = run_episode(&interp, &mut robot, &options, "corner", &mut sink, &mut ()).unwrap();
+    let result = run_episode(&interp, &mut robot, &options, "corner", &mut sink).unwrap();
     let log = text(&sink.events);
-    let skipped = sink
-        .events
-        .iter()
-        .any(|e| matches!(e, Event::Act { action, .. } if action == "skip"));
+    let skipped = sink.events.iter().any(|e| {
+        matches!(
+            e,
+            Event::Act {
+                act: ActRow::Skip { .. },
+                ..
+            }
+        )
+    });
     assert!(skipped, "{log}");
-    assert_ne!(result.summary.end, "error", "{log}");
+    assert_ne!(result.summary.end, EndReason::Error, "{log}");
     assert!(
         result.summary.pushes >= 1,
         "the other unit is pushed: {log}"

@@ -23,10 +23,11 @@ fn unit(id: u32, area_cm2: f64, pushes: u32, ratio: f64) -> UnitSnapshot {
 }
 
 fn last(action: &str, topology: &str) -> LastSnapshot {
+    let topology = pile::vocab::Topology::from_name(topology).expect("a topology");
     LastSnapshot {
-        action: action.into(),
-        topology: topology.into(),
-        matched: topology == "matched",
+        action: pile::vocab::ActionKind::from_name(action).expect("an action"),
+        topology,
+        matched: topology == pile::vocab::Topology::Matched,
         ..LastSnapshot::default()
     }
 }
@@ -117,7 +118,7 @@ fn adaptive_pushes_again_after_a_failed_grasp() {
 fn the_threshold_is_a_param() {
     let program = common::program("adaptive.pile", pile::strategies::ADAPTIVE);
     let interp = Interpreter::new(&program, "adaptive").unwrap();
-    let params = pile::eval::parse_overrides(interp.strategy(), &["ratio=4.0".into()]).unwrap();
+    let params = pile::check::parse_overrides(interp.strategy(), &["ratio=4.0".into()]).unwrap();
     let interp = interp.with_params(params);
     let ctx = tested(2, 5.0, last("push", "matched"));
     let (_, _, confident, _) = act(interp.decide(&ctx).unwrap());
@@ -190,7 +191,7 @@ fn fixed_matched_pushes_follow_section_vi_c() {
     // Sec. VI-C: the same strategy with five pushes before the first grasp.
     let program = common::program("fixed.pile", pile::strategies::FIXED);
     let interp = Interpreter::new(&program, "fixed").unwrap();
-    let params = pile::eval::parse_overrides(interp.strategy(), &["pushes_before_grasp=5".into()]);
+    let params = pile::check::parse_overrides(interp.strategy(), &["pushes_before_grasp=5".into()]);
     let interp = interp.with_params(params.unwrap());
     let ctx = tested(4, 1.0, last("push", "matched"));
     assert!(!interp.confident(&ctx, UnitId(1)).unwrap());

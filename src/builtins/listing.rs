@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use serde_json::{Value, json};
 
 use super::{ACTIONS, ATTRS, FUNCTIONS, PERCEPTION, ParamType, ROOTS, SYMBOLS};
-use crate::check::types::Type;
+use crate::vocab::Type;
 
 fn param_type(ty: ParamType) -> String {
     match ty {
@@ -66,8 +66,8 @@ pub fn listing_text() -> String {
         let _ = writeln!(
             out,
             "  {:<28} {}\n      {}",
-            s.symbol.name,
-            s.symbol.family.name(),
+            s.symbol.name(),
+            s.symbol.family().name(),
             s.doc
         );
     }
@@ -107,7 +107,7 @@ pub fn listing_json() -> Value {
             "name": a.name, "params": [{"name": "unit", "type": "unit"}],
             "options": options(a.options), "returns": "action", "doc": a.doc,
         })).collect::<Vec<_>>(),
-        "symbols": SYMBOLS.iter().map(|s| json!({"name": s.symbol.name, "family": s.symbol.family, "doc": s.doc})).collect::<Vec<_>>(),
+        "symbols": SYMBOLS.iter().map(|s| json!({"name": s.symbol.name(), "family": s.symbol.family(), "doc": s.doc})).collect::<Vec<_>>(),
         "perception": PERCEPTION.iter().map(|p| json!({"name": p.name, "options": options(p.options), "doc": p.doc})).collect::<Vec<_>>(),
     })
 }

@@ -9,7 +9,9 @@ mod listing;
 
 pub use listing::{listing_json, listing_text};
 
-use crate::check::types::{Family, Type};
+use crate::perception::EvaluateParams;
+pub use crate::vocab::{ActionKind, PerceptionKind, Symbol};
+use crate::vocab::{Direction, Family, Motion, Topology, Type};
 
 /// The roots of every query: `scene`, `target`, `last` and `history`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -200,15 +202,6 @@ pub fn attrs_of(owner: Type) -> impl Iterator<Item = &'static AttrSpec> {
     ATTRS.iter().filter(move |a| a.owner == owner)
 }
 
-/// An enum symbol.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-pub struct Symbol {
-    /// Its family.
-    pub family: Family,
-    /// Its name.
-    pub name: &'static str,
-}
-
 /// Documentation of a symbol.
 pub struct SymbolSpec {
     /// The symbol.
@@ -218,34 +211,31 @@ pub struct SymbolSpec {
 }
 
 macro_rules! symbols {
-    ($($family:ident $name:literal $doc:literal;)*) => {
-        &[$(SymbolSpec { symbol: Symbol { family: Family::$family, name: $name }, doc: $doc }),*]
+    ($($family:ident :: $variant:ident $doc:literal;)*) => {
+        &[$(SymbolSpec { symbol: Symbol::$family($family::$variant), doc: $doc }),*]
     };
 }
 
 /// Every symbol.
 pub const SYMBOLS: &[SymbolSpec] = symbols![
-    ActionKind "none" "No action yet (the first cycle).";
-    ActionKind "push" "A test action: a straight-line push.";
-    ActionKind "grasp" "A complete action: a grasp.";
-    Topology "matched" "The target's unit was found again as one unit.";
-    Topology "vanished" "The target's unit is gone (removed, or knocked out of view).";
-    Topology "split" "The target's unit became several units.";
-    Topology "merged" "The target's unit joined another unit.";
-    Topology "reset" "No target is being tracked (first cycle, or it could not be matched).";
-    Motion "still" "The target did not move measurably.";
-    Motion "small" "A small translation (the paper's first motion class).";
-    Motion "large" "A large translation (the paper's second motion class).";
-    Direction "away" "The paper's planner: toward the centroid through the boundary point with the largest forward and smallest backward clearance.";
-    Direction "random" "Through a seeded random footprint boundary point toward the centroid.";
+    ActionKind::None "No action yet (the first cycle).";
+    ActionKind::Push "A test action: a straight-line push.";
+    ActionKind::Grasp "A complete action: a grasp.";
+    Topology::Matched "The target's unit was found again as one unit.";
+    Topology::Vanished "The target's unit is gone (removed, or knocked out of view).";
+    Topology::Split "The target's unit became several units.";
+    Topology::Merged "The target's unit joined another unit.";
+    Topology::Reset "No target is being tracked (first cycle, or it could not be matched).";
+    Motion::Still "The target did not move measurably.";
+    Motion::Small "A small translation (the paper's first motion class).";
+    Motion::Large "A large translation (the paper's second motion class).";
+    Direction::Away "The paper's planner: toward the centroid through the boundary point with the largest forward and smallest backward clearance.";
+    Direction::Random "Through a seeded random footprint boundary point toward the centroid.";
 ];
 
 /// The symbol called `name`.
 pub fn symbol(name: &str) -> Option<Symbol> {
-    SYMBOLS
-        .iter()
-        .find(|s| s.symbol.name == name)
-        .map(|s| s.symbol)
+    Symbol::from_name(name)
 }
 
 /// What a builtin function computes; the interpreter dispatches on it.
@@ -323,26 +313,28 @@ pub fn function(name: &str) -> Option<&'static FunctionSpec> {
     FUNCTIONS.iter().find(|f| f.name == name)
 }
 
-/// The robot actions a strategy can choose.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActionKind {
-    /// A test action: push the unit in a straight line on the table.
-    Push,
-    /// A complete action: grasp the unit and place it in the arrangement area.
-    Grasp,
-}
-
-/// A named option of an action, with its default.
+/// A named option of an action or a perception module, with its default.
 pub struct OptionSpec {
     /// Name.
     pub name: &'static str,
     /// Type.
     pub ty: Type,
-    /// Default, as source text (parsed and checked like a literal).
+    /// Default, as source text (parsed and checked like a literal). For a perception option
+    /// it is also the default of the parameter it sets (a test keeps the two equal).
     pub default: &'static str,
     /// What it does.
     pub doc: &'static str,
+    /// The perception parameter this option sets (perception options only).
+    pub sets: Option<Setter>,
+}
+
+/// How a perception option's value (SI units) reaches perception's parameters.
+#[derive(Clone, Copy)]
+pub struct Setter {
+    /// The parameter, as a path into `perception::EvaluateParams`.
+    pub param: &'static str,
+    /// Sets it.
+    pub apply: fn(&mut EvaluateParams, f64),
 }
 
 /// A robot action.
@@ -364,16 +356,16 @@ pub const ACTIONS: &[ActionSpec] = &[
         name: "push",
         kind: ActionKind::Push,
         options: &[
-            OptionSpec { name: "max", ty: Type::Length, default: "4cm", doc: "Longest push; the planned length is the boundary-to-centroid distance, capped here (paper: 1-4 cm motions)." },
-            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule) or random." },
-            OptionSpec { name: "height", ty: Type::Length, default: "2cm", doc: "Height of the closed gripper above the table while pushing." },
+            OptionSpec { name: "max", ty: Type::Length, default: "4cm", doc: "Longest push; the planned length is the boundary-to-centroid distance, capped here (paper: 1-4 cm motions).", sets: None },
+            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule) or random.", sets: None },
+            OptionSpec { name: "height", ty: Type::Length, default: "2cm", doc: "Height of the closed gripper above the table while pushing.", sets: None },
         ],
         doc: "push(unit, max: length, direction: direction, height: length): the test action of Sec. IV, a straight-line push of the closed gripper through a footprint boundary point toward the centroid.",
     },
     ActionSpec {
         name: "grasp",
         kind: ActionKind::Grasp,
-        options: &[OptionSpec { name: "opening", ty: Type::Length, default: "9cm", doc: "Gripper opening before closing (PR2: about 9 cm)." }],
+        options: &[OptionSpec { name: "opening", ty: Type::Length, default: "9cm", doc: "Gripper opening before closing (PR2: about 9 cm).", sets: None }],
         doc: "grasp(unit, opening: length): the complete action, a top-down parallel-jaw grasp at the centroid across the narrow axis, then placing in the arrangement area. An item is counted when the fingers do not close fully.",
     },
 ];
@@ -381,18 +373,6 @@ pub const ACTIONS: &[ActionSpec] = &[
 /// The action called `name`.
 pub fn action(name: &str) -> Option<&'static ActionSpec> {
     ACTIONS.iter().find(|a| a.name == name)
-}
-
-/// Perception modules a strategy can choose.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PerceptionKind {
-    /// Harris corners, Lucas-Kanade flow, cascaded RANSAC, dense evaluation (Sec. V).
-    Sparse,
-    /// Centroid and principal-axes alignment with random rotations (Sec. VI-D).
-    Shape,
-    /// Segmentation only: no motion evidence.
-    None,
 }
 
 /// A perception module with its options.
@@ -414,9 +394,9 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         name: "sparse",
         kind: PerceptionKind::Sparse,
         options: &[
-            OptionSpec { name: "transforms", ty: Type::Count, default: "5", doc: "Candidate rigid transforms from cascaded RANSAC." },
-            OptionSpec { name: "features", ty: Type::Count, default: "300", doc: "Most Harris corners tracked in the target's pixels." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "transforms", ty: Type::Count, default: "5", doc: "Candidate rigid transforms from cascaded RANSAC.", sets: Some(Setter { param: "rigid.max_transforms", apply: |p, v| p.rigid.max_transforms = v as usize }) },
+            OptionSpec { name: "features", ty: Type::Count, default: "300", doc: "Most Harris corners tracked in the target's pixels.", sets: Some(Setter { param: "features.max_corners", apply: |p, v| p.features.max_corners = v as i32 }) },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match.", sets: Some(Setter { param: "dense.radius", apply: |p, v| p.dense.radius = v as f32 }) },
         ],
         doc: "The paper's module (Sec. V): sparse features tracked by optical flow, rigid transforms by RANSAC, scored by a dense colour-aware match fraction.",
     },
@@ -424,9 +404,9 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         name: "shape",
         kind: PerceptionKind::Shape,
         options: &[
-            OptionSpec { name: "rotations", ty: Type::Count, default: "20", doc: "Random rotations tried around the aligned pose." },
-            OptionSpec { name: "max_rotation", ty: Type::Angle, default: "10deg", doc: "Largest random rotation." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "rotations", ty: Type::Count, default: "20", doc: "Random rotations tried around the aligned pose.", sets: Some(Setter { param: "shape.perturbations", apply: |p, v| p.shape.perturbations = v as usize }) },
+            OptionSpec { name: "max_rotation", ty: Type::Angle, default: "10deg", doc: "Largest random rotation.", sets: Some(Setter { param: "shape.max_angle_deg", apply: |p, v| p.shape.max_angle_deg = v.to_degrees() }) },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match.", sets: Some(Setter { param: "dense.radius", apply: |p, v| p.dense.radius = v as f32 }) },
         ],
         doc: "Shape-based evidence for textureless items (Sec. VI-D): centroid and principal-axes alignment perturbed by small random rotations, scored densely.",
     },

@@ -426,7 +426,11 @@ impl Checker {
 /// The checked value of an option's default (registry text such as `4cm` or `away`).
 pub(super) fn default_expr(spec: &builtins::OptionSpec, span: Span) -> Expr {
     if let Some(symbol) = builtins::symbol(spec.default) {
-        return mk(ExprKind::Symbol(symbol), Type::Symbol(symbol.family), span);
+        return mk(
+            ExprKind::Symbol(symbol),
+            Type::Symbol(symbol.family()),
+            span,
+        );
     }
     let value = parse_default(spec.default);
     mk(ExprKind::Number(value), spec.ty, span)

@@ -75,7 +75,11 @@ impl Scope {
             names.extend(s.lets.iter().map(|(n, _, _)| n.clone()));
         }
         names.extend(builtins::ROOTS.iter().map(|r| r.name.to_string()));
-        names.extend(builtins::SYMBOLS.iter().map(|s| s.symbol.name.to_string()));
+        names.extend(
+            builtins::SYMBOLS
+                .iter()
+                .map(|s| s.symbol.name().to_string()),
+        );
         names
     }
 }
@@ -224,7 +228,11 @@ impl Checker {
             return mk(ExprKind::Bool(false), Type::Error, span);
         }
         if let Some(symbol) = builtins::symbol(name) {
-            return mk(ExprKind::Symbol(symbol), Type::Symbol(symbol.family), span);
+            return mk(
+                ExprKind::Symbol(symbol),
+                Type::Symbol(symbol.family()),
+                span,
+            );
         }
         let visible = s.visible_values();
         let mut help = did_you_mean(name, visible.iter().map(String::as_str));

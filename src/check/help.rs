@@ -67,8 +67,8 @@ pub(super) fn comparison_help(l: &Expr, r: &Expr, ordered: bool) -> Option<Strin
     if let (Type::Symbol(f), _) | (_, Type::Symbol(f)) = (l.ty, r.ty) {
         let members: Vec<&str> = builtins::SYMBOLS
             .iter()
-            .filter(|s| s.symbol.family == f)
-            .map(|s| s.symbol.name)
+            .filter(|s| s.symbol.family() == f)
+            .map(|s| s.symbol.name())
             .collect();
         return Some(format!(
             "{} is one of {}",

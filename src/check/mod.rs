@@ -8,6 +8,7 @@ mod call;
 mod error;
 mod expr;
 mod help;
+mod overrides;
 mod perception;
 pub mod program;
 mod strategy;
@@ -17,8 +18,11 @@ pub mod types;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+#[cfg(test)]
+pub(crate) use call::parse_default;
 pub use error::CheckError;
 pub(crate) use help::article;
+pub use overrides::parse_overrides;
 pub use program::Program;
 pub use strategy::literal;
 pub use suggest::{closest, did_you_mean};
@@ -383,7 +387,7 @@ pub(crate) fn value_meaning(name: &str) -> Option<String> {
     if builtins::ROOTS.iter().any(|r| r.name == name) {
         return Some("a root of the scene queries".into());
     }
-    builtins::symbol(name).map(|s| format!("{} symbol", help::article(Type::Symbol(s.family))))
+    builtins::symbol(name).map(|s| format!("{} symbol", help::article(Type::Symbol(s.family()))))
 }
 
 /// What a name already means as a function (builtin or action), if anything.

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::value::{UnitId, Value};
-use crate::builtins::{self, HistoryAttr, LastAttr, UnitAttr};
-use crate::check::types::Family;
+use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
+use crate::vocab::{ActionKind, Motion, Topology};
 
 /// The scene state, the target's history and the last action's result, as the interpreter
 /// sees them. The interaction loop implements it over perception's scene state; tests
@@ -53,10 +53,8 @@ pub struct UnitSnapshot {
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)]
 pub struct LastSnapshot {
-    /// `none`, `push` or `grasp`.
-    pub action: String,
-    /// `matched`, `vanished`, `split`, `merged` or `reset`.
-    pub topology: String,
+    pub action: ActionKind,
+    pub topology: Topology,
     pub matched: bool,
     pub removed: bool,
     pub counted: bool,
@@ -64,15 +62,14 @@ pub struct LastSnapshot {
     pub match_fraction: f64,
     pub translation: f64,
     pub rotation: f64,
-    /// `still`, `small` or `large`.
-    pub motion: String,
+    pub motion: Motion,
 }
 
 impl Default for LastSnapshot {
     fn default() -> LastSnapshot {
         LastSnapshot {
-            action: "none".into(),
-            topology: "reset".into(),
+            action: ActionKind::None,
+            topology: Topology::Reset,
             matched: false,
             removed: false,
             counted: false,
@@ -80,7 +77,7 @@ impl Default for LastSnapshot {
             match_fraction: 0.0,
             translation: 0.0,
             rotation: 0.0,
-            motion: "still".into(),
+            motion: Motion::Still,
         }
     }
 }
@@ -120,12 +117,12 @@ pub struct ContextSnapshot {
 }
 
 impl LastSnapshot {
-    /// The value of one `last` field (`None` for a symbol outside its family).
+    /// The value of one `last` field.
     pub fn value(&self, attr: LastAttr) -> Option<Value> {
         match attr {
-            LastAttr::Action => symbol(Family::ActionKind, &self.action),
-            LastAttr::Topology => symbol(Family::Topology, &self.topology),
-            LastAttr::Motion => symbol(Family::Motion, &self.motion),
+            LastAttr::Action => Some(Value::Symbol(self.action.into())),
+            LastAttr::Topology => Some(Value::Symbol(self.topology.into())),
+            LastAttr::Motion => Some(Value::Symbol(self.motion.into())),
             LastAttr::Matched => Some(Value::Bool(self.matched)),
             LastAttr::Removed => Some(Value::Bool(self.removed)),
             LastAttr::Counted => Some(Value::Bool(self.counted)),
@@ -154,12 +151,6 @@ impl ContextSnapshot {
     fn unit(&self, id: UnitId) -> Option<&UnitSnapshot> {
         self.units.iter().find(|u| u.id == id.0)
     }
-}
-
-fn symbol(family: Family, name: &str) -> Option<Value> {
-    builtins::symbol(name)
-        .filter(|s| s.family == family)
-        .map(Value::Symbol)
 }
 
 impl DecisionContext for ContextSnapshot {

@@ -10,7 +10,7 @@ use super::interp::Interpreter;
 use super::value::{Action, Direction, GraspAction, PushAction, UnitId, Value};
 use crate::builtins::{ActionKind, Attr, FunctionKind, LastAttr, Symbol};
 use crate::check::program::{Arith, Body, Compare, Expr, ExprKind, Literal};
-use crate::check::types::Type;
+use crate::vocab::Type;
 
 type Result<T> = std::result::Result<T, RuntimeError>;
 
@@ -96,6 +96,7 @@ impl Eval<'_, '_> {
                         unit,
                         opening: opts[0].number(),
                     }),
+                    ActionKind::None => unreachable!("checked program: no action is `none`"),
                 })
             }
             ExprKind::Neg(inner) => Value::Number(-self.expr(inner, frame)?.number()),
@@ -157,7 +158,7 @@ impl Eval<'_, '_> {
                 let fits = match (&v, e.ty) {
                     (Value::Number(_), t) => t.is_numeric(),
                     (Value::Bool(_), Type::Bool) => true,
-                    (Value::Symbol(s), Type::Symbol(f)) => s.family == f,
+                    (Value::Symbol(s), Type::Symbol(f)) => s.family() == f,
                     _ => false,
                 };
                 if !fits {
@@ -316,8 +317,8 @@ fn compare(op: Compare, a: &Value, b: &Value) -> bool {
 
 fn direction(v: &Value) -> Direction {
     match v {
-        Value::Symbol(Symbol { name: "random", .. }) => Direction::Random,
-        _ => Direction::Away,
+        Value::Symbol(Symbol::Direction(d)) => *d,
+        other => unreachable!("checked program: expected a direction, got {other:?}"),
     }
 }
 

@@ -63,7 +63,7 @@ impl<'p> Interpreter<'p> {
         })
     }
 
-    /// The same interpreter with other param values (see [`super::parse_overrides`]).
+    /// The same interpreter with other param values (see [`crate::check::parse_overrides`]).
     pub fn with_params(mut self, params: Vec<Literal>) -> Self {
         assert_eq!(
             params.len(),

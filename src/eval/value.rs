@@ -2,14 +2,8 @@
 
 use std::rc::Rc;
 
-use crate::builtins::Symbol;
-
-/// Identifier of a spatial unit, given by the decision context.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
-)]
-#[serde(transparent)]
-pub struct UnitId(pub u32);
+use crate::vocab::Symbol;
+pub use crate::vocab::{Direction, UnitId};
 
 /// A value during evaluation.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,16 +50,6 @@ impl Value {
             other => unreachable!("checked program: expected units, got {other:?}"),
         }
     }
-}
-
-/// How a push chooses its direction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Direction {
-    /// The paper's clearance rule.
-    Away,
-    /// A seeded random boundary point.
-    Random,
 }
 
 /// A push the strategy asked for; the push planner turns it into a motion.

@@ -10,9 +10,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::error::ExperimentError;
-use super::{GraspRecord, Summary};
+use super::{GraspRecord, Scoring, Summary};
 use crate::eval::Interpreter;
-use crate::framework::{EpisodeOptions, JsonLines, MemorySink, TraceSink, run_episode};
+use crate::framework::{EpisodeOptions, JsonLines, Observer, Observers, run_episode};
 use crate::perception::LikelihoodModel;
 use crate::robot::sim::{Scene, SimRobot};
 
@@ -200,20 +200,29 @@ pub fn run_one(
         episode.model = m.clone();
     }
     let stem = format!("{strategy}-{scene_name}-{seed}");
+    let mut scoring = Scoring::default();
     let result = match &options.out {
         Some(out) => {
             let path = out.join("traces").join(format!("{stem}.jsonl"));
             let file = File::create(&path).map_err(|e| ExperimentError::io(&path, e))?;
             let mut sink = JsonLines::new(BufWriter::new(file));
-            run(interp, &mut robot, &episode, &scene_name, &mut sink)
-                .map_err(|e| ExperimentError::io(&path, e))?
+            run(
+                interp,
+                &mut robot,
+                &episode,
+                &scene_name,
+                &mut scoring,
+                &mut sink,
+            )
+            .map_err(|e| ExperimentError::io(&path, e))?
         }
         None => run(
             interp,
             &mut robot,
             &episode,
             &scene_name,
-            &mut MemorySink::default(),
+            &mut scoring,
+            &mut (),
         )
         .map_err(|e| ExperimentError::io("(trace)", e))?,
     };
@@ -232,7 +241,7 @@ pub fn run_one(
         scene: scene_name,
         seed,
         summary: result.summary,
-        grasps: result.grasps,
+        grasps: scoring.grasps,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -242,9 +251,12 @@ fn run(
     robot: &mut SimRobot,
     options: &EpisodeOptions,
     scene: &str,
-    sink: &mut dyn TraceSink,
+    scoring: &mut Scoring,
+    sink: &mut dyn Observer,
 ) -> std::io::Result<crate::framework::EpisodeResult> {
-    run_episode(interp, robot, options, scene, sink, &mut ())
+    // Scoring first: the trace sink then sees the grasps' truth and the lost items.
+    let mut observers = Observers::new(vec![scoring, sink]);
+    run_episode(interp, robot, options, scene, &mut observers)
 }
 
 #[cfg(test)]

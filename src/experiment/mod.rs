@@ -8,11 +8,13 @@ mod outcome;
 pub mod plots;
 pub mod report;
 pub mod roc;
+mod score;
 pub mod train;
 
 pub use error::ExperimentError;
 pub use eval::{EpisodeRecord, EvalOptions, Results};
-pub use outcome::{GraspRecord, Outcome, OutcomeCounts, Summary};
+pub use outcome::{GraspRecord, Outcome, OutcomeCounts, Summary, summarise};
+pub use score::Scoring;
 pub use train::{TrainOptions, Training};
 
 /// Every scene loaded before any work starts, so that a bad file fails at once.

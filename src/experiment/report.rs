@@ -3,6 +3,7 @@
 
 use super::Outcome;
 use super::eval::{EpisodeRecord, Results};
+use crate::vocab::EndReason;
 
 /// Sums over the episodes of one table column.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -34,7 +35,7 @@ impl Cell {
         for e in episodes {
             let s = &e.summary;
             c.episodes += 1;
-            c.done += u32::from(s.end == "done");
+            c.done += u32::from(s.end == EndReason::Done);
             c.items += s.items;
             c.counted += s.counted;
             c.attempts += s.grasp_attempts;
@@ -314,7 +315,7 @@ pub fn csv(results: &Results) -> String {
             opt(s.seconds_per_counted),
             format!("{:.2}", s.robot_seconds),
             s.cycles.to_string(),
-            quote(&s.end),
+            quote(s.end.name()),
             format!("{:.2}", e.wall_seconds),
         ];
         out.push_str(&fields.join(","));

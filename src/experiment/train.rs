@@ -14,17 +14,14 @@ use rayon::prelude::*;
 
 use super::error::ExperimentError;
 use super::roc::{Roc, RocPoint, Scored};
-use crate::eval::{Direction, PushAction, UnitId as EvalUnitId};
-use crate::framework::state::{bounds, crop, footprint, heights, other_footprints};
-use crate::observation::Observation;
+use crate::eval::PushAction;
+use crate::framework::{Perceived, StageError, cycle};
 use crate::perception::likelihood::{TrainingPush, TrainingRecord};
-use crate::perception::{
-    EvaluateParams, LikelihoodModel, SceneState, SegmentParams, Target, Topology, View, evaluate,
-    segment,
-};
-use crate::planning::{Footprint, PushPlanner};
+use crate::perception::{EvaluateParams, LikelihoodModel, SegmentParams, Topology};
+use crate::planning::PushPlanner;
 use crate::robot::sim::{Scene, SimRobot};
-use crate::robot::{GroundTruth, PushCommand, Robot};
+use crate::robot::{GroundTruth, Robot};
+use crate::vocab::{Direction, PerceptionKind};
 
 /// The training piles shipped in `scenes/`: four single-item and four multi-item piles.
 pub const TRAINING_SCENES: [&str; 8] = [
@@ -393,7 +390,8 @@ impl Training {
     }
 }
 
-/// Records one push sequence on `scene` dropped with `seed`.
+/// Records one push sequence on `scene` dropped with `seed`, through the loop's own stages
+/// (observe, plan, act, evaluate): only the choice of target and of the push differ.
 pub fn record_sequence(
     scene: &Scene,
     seed: u64,
@@ -423,8 +421,9 @@ pub fn record_sequence(
         samples: Vec::new(),
         end: SequenceEnd::Complete,
     };
-    let (mut obs, mut units) = observe(&mut robot, &segment_params)?;
-    let Some(mut target) = units
+    let mut now = observe(&mut robot, &segment_params)?;
+    let Some(mut target) = now
+        .scene
         .units
         .iter()
         .max_by_key(|u| u.point_count())
@@ -433,56 +432,37 @@ pub fn record_sequence(
         sequence.end = SequenceEnd::Stopped("the pile shows no spatial unit".into());
         return Ok(sequence);
     };
-    let pixels = &units.unit(target).expect("a unit").cloud.pixels;
+    let pixels = &now.scene.unit(target).expect("a unit").cloud.pixels;
     sequence.items = robot.items_in_pixels(pixels, 0.05).len();
-    let bounds = bounds(&robot.workspace());
+    let workspace = robot.workspace();
     let action = PushAction {
-        unit: EvalUnitId(target.0),
+        unit: target,
         max_length: options.max_push,
         direction: Direction::Away,
         height: 0.02,
     };
     for k in 0..planned {
-        let unit = units.unit(target).expect("the target is a unit");
-        let others = other_footprints(&units, target);
-        let others: Vec<&Footprint> = others.iter().collect();
-        let plan = match planner.plan(
-            &footprint(unit),
-            heights(unit),
-            &others,
-            &bounds,
-            &action,
-            mix(seed, u64::from(k) + 2),
-        ) {
+        let seed = mix(seed, u64::from(k) + 2);
+        let plan = match cycle::plan_push(&planner, &now.scene, target, &action, &workspace, seed) {
             Ok(plan) => plan,
             Err(e) => {
                 sequence.end = SequenceEnd::Stopped(e.to_string());
                 break;
             }
         };
-        let command = PushCommand {
-            start: plan.start,
-            direction: plan.direction,
-            length: plan.length,
-            height: plan.height,
-        };
-        if let Err(e) = robot.push(&command) {
+        if let Err(e) = cycle::push(&mut robot, &plan, &mut ()) {
             sequence.end = SequenceEnd::Stopped(e.to_string());
             break;
         }
         sequence.made += 1;
-        let (after_obs, after_units) = observe(&mut robot, &segment_params)?;
-        let evidence = evaluate(
-            View {
-                observation: &obs,
-                scene: &units,
-            },
-            View {
-                observation: &after_obs,
-                scene: &after_units,
-            },
-            Target::Unit(target),
+        let after = observe(&mut robot, &segment_params)?;
+        let evidence = cycle::evaluate_push(
+            &now,
+            &after,
+            target,
+            PerceptionKind::Sparse,
             &evaluate_params,
+            &mut (),
         )?;
         match &evidence.topology {
             Topology::Matched { after } => {
@@ -500,38 +480,22 @@ pub fn record_sequence(
                 target = *after;
             }
             other => {
-                sequence.end = SequenceEnd::TopologyChange(format!(
-                    "{} after push {}",
-                    topology_word(other),
-                    k + 1
-                ));
+                sequence.end =
+                    SequenceEnd::TopologyChange(format!("{} after push {}", other.symbol(), k + 1));
                 break;
             }
         }
-        (obs, units) = (after_obs, after_units);
+        now = after;
     }
     Ok(sequence)
 }
 
-fn observe(
-    robot: &mut SimRobot,
-    params: &SegmentParams,
-) -> Result<(Observation, SceneState), ExperimentError> {
-    let observation = robot.observe()?;
-    let w = robot.workspace();
-    let mut params = params.clone();
-    params.workspace = Some(crop(&w));
-    let scene = segment(&observation, &params)?;
-    Ok((observation, scene))
-}
-
-fn topology_word(t: &Topology) -> &'static str {
-    match t {
-        Topology::Split { .. } => "split",
-        Topology::Merged { .. } => "merged",
-        Topology::Vanished => "vanished",
-        Topology::Matched { .. } | Topology::Unmoved { .. } | Topology::Scene => "matched",
-    }
+fn observe(robot: &mut SimRobot, params: &SegmentParams) -> Result<Perceived, ExperimentError> {
+    cycle::observe(robot, params, &mut ()).map_err(|e| match e {
+        StageError::Robot(e) => e.into(),
+        StageError::Perception(e) => e.into(),
+        StageError::Plan(e) => ExperimentError::BadOption(e.to_string()),
+    })
 }
 
 /// A well-mixed seed from a base and an index (SplitMix64's finaliser).

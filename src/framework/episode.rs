@@ -1,31 +1,21 @@
 //! The pile interaction loop of Fig. 3: observe, TaskIncomplete, SelectTarget, SelectAction,
 //! execute, EvaluateAction, UpdateState; until the task is complete or a limit is reached.
+//! Each step is a stage of [`cycle`](super::cycle); this file only sequences them.
 //!
 //! A failure of perception, planning, the robot or the strategy ends the episode cleanly:
 //! the error is recorded in the trace, no further motion is sent, and the summary covers
 //! everything up to it.
 
-use std::collections::BTreeSet;
-use std::time::Instant;
-
-use nalgebra::Point3;
-
-use super::state::{
-    History, Last, LoopContext, Tracked, bounds, crop, footprint, heights, other_footprints,
-    top_near,
-};
-use super::timing::Timings;
-use super::trace::{EvaluationRow, Event, TraceSink, UnitRow};
-use crate::builtins::PerceptionKind;
-use crate::eval::{Action, Decision, Interpreter};
-use crate::experiment::{GraspRecord, Summary};
-use crate::observation::Observation;
-use crate::perception::{
-    self, EvaluateParams, Evidence, LikelihoodModel, Module, MotionClass, SceneState,
-    SegmentParams, Target, Topology, View, evaluate, segment,
-};
-use crate::planning::{Footprint, GraspPlan, GraspPlanner, PushPlan, PushPlanner};
-use crate::robot::{GraspCommand, PushCommand, Robot};
+use super::cycle::{self, Perceived, Planned, StageError};
+use super::observer::Observer;
+use super::state::LoopState;
+use super::summary::Summary;
+use super::trace::{self, ActRow, Event};
+use crate::eval::{Action, Decision, Interpreter, RuntimeError};
+use crate::perception::{EvaluateParams, LikelihoodModel, SegmentParams};
+use crate::planning::{GraspPlanner, PlanError, PushPlanner};
+use crate::robot::Robot;
+use crate::vocab::{EndReason, PerceptionKind};
 
 /// Settings of one episode.
 #[derive(Debug, Clone)]
@@ -38,7 +28,7 @@ pub struct EpisodeOptions {
     pub seed: u64,
     /// Segmentation.
     pub segment: SegmentParams,
-    /// Evaluation; its module comes from the strategy's `perception` clause.
+    /// Evaluation; its module and options come from the strategy's `perception` clause.
     pub evaluate: EvaluateParams,
     /// Likelihood model.
     pub model: LikelihoodModel,
@@ -46,49 +36,25 @@ pub struct EpisodeOptions {
     pub push: PushPlanner,
     /// Grasp planner.
     pub grasp: GraspPlanner,
-    /// An item belongs to a unit (for scoring) when it covers this fraction of its pixels.
-    pub item_fraction: f64,
     /// Radius around the grasp centre whose highest point sets the grasp height, metres.
     pub grasp_probe: f64,
 }
 
+/// The cycle limit of `pile run`, `pile demo` and `pile eval` unless told otherwise.
+pub const DEFAULT_MAX_CYCLES: u32 = 200;
+
 impl EpisodeOptions {
-    /// Defaults with the strategy's perception options applied.
+    /// Defaults with the strategy's perception clause applied.
     pub fn for_strategy(interp: &Interpreter, seed: u64) -> EpisodeOptions {
-        let mut evaluate = EvaluateParams::default();
-        let strategy = interp.strategy();
-        evaluate.module = match strategy.perception.kind {
-            PerceptionKind::Shape => Module::Shape,
-            PerceptionKind::Sparse | PerceptionKind::None => Module::Sparse,
-        };
-        let option = |name| interp.perception_option(name);
-        if let Some(n) = option("transforms") {
-            evaluate.rigid.max_transforms = n as usize;
-        }
-        if let Some(n) = option("features") {
-            evaluate.features.max_corners = n as i32;
-        }
-        if let Some(r) = option("match_radius") {
-            evaluate.dense.radius = r as f32;
-        }
-        if let Some(n) = option("rotations") {
-            evaluate.shape.perturbations = n as usize;
-        }
-        if let Some(a) = option("max_rotation") {
-            evaluate.shape.max_angle_deg = a.to_degrees();
-        }
-        evaluate.rigid.seed = seed;
-        evaluate.shape.seed = seed;
         EpisodeOptions {
-            max_cycles: 200,
+            max_cycles: DEFAULT_MAX_CYCLES,
             max_robot_seconds: 6.0 * 3600.0,
             seed,
             segment: SegmentParams::default(),
-            evaluate,
+            evaluate: super::evaluate_params(interp, seed),
             model: LikelihoodModel::shipped(),
             push: PushPlanner::default(),
             grasp: GraspPlanner::default(),
-            item_fraction: 0.05,
             grasp_probe: 0.02,
         }
     }
@@ -99,88 +65,61 @@ impl EpisodeOptions {
 pub struct EpisodeResult {
     /// Table II rows.
     pub summary: Summary,
-    /// Every grasp with its Table I class (empty without ground truth).
-    pub grasps: Vec<GraspRecord>,
-    /// Wall time per stage.
-    pub timings: Timings,
     /// The last observation and its units, for pictures.
-    pub last_observation: Option<(Observation, SceneState)>,
-}
-
-/// A planned action, for pictures and the trace.
-#[derive(Debug, Clone, Copy)]
-pub enum Planned {
-    /// A push.
-    Push(PushPlan),
-    /// A grasp.
-    Grasp(GraspPlan),
-}
-
-/// Observes each decision's observation (for `--images`): called before the action runs.
-pub trait Observer {
-    /// The observation of `cycle`, its units, the target and the plan.
-    fn decided(
-        &mut self,
-        cycle: u32,
-        observation: &Observation,
-        scene: &SceneState,
-        target: perception::UnitId,
-        plan: &Planned,
-    );
-}
-
-impl Observer for () {
-    fn decided(
-        &mut self,
-        _: u32,
-        _: &Observation,
-        _: &SceneState,
-        _: perception::UnitId,
-        _: &Planned,
-    ) {
-    }
+    pub last_observation: Option<Perceived>,
 }
 
 /// Why the loop stopped early.
 struct Stop {
-    code: Option<String>,
+    code: String,
     message: String,
 }
 
-impl Stop {
-    fn new(code: &str, error: &dyn std::fmt::Display) -> Stop {
+impl From<StageError> for Stop {
+    fn from(e: StageError) -> Stop {
         Stop {
-            code: Some(code.to_string()),
-            message: error.to_string(),
+            code: e.code(),
+            message: e.to_string(),
         }
     }
 }
 
-/// Runs one episode of `interp`'s strategy on `robot`, recording every stage in `sink`.
+/// How a run of cycles can end: normally, on a failure in a stage, or when the trace
+/// cannot be written (the only failure that is not an episode's end but an error).
+enum Failure {
+    Trace(std::io::Error),
+    Stop(Stop),
+}
+
+macro_rules! stage_failures {
+    ($($error:ty),*) => {
+        $(impl From<$error> for Failure {
+            fn from(e: $error) -> Failure {
+                Failure::Stop(Stop::from(StageError::from(e)))
+            }
+        })*
+    };
+}
+
+stage_failures!(
+    StageError,
+    crate::robot::RobotError,
+    crate::perception::PerceptionError,
+    PlanError
+);
+
+/// Runs one episode of `interp`'s strategy on `robot`; `observer` sees every stage and every
+/// trace event (compose several with [`Observers`](super::Observers)).
 ///
 /// Fails only when the trace cannot be written; every other failure ends the episode with
-/// an `error` event and `summary.end == "error"`.
+/// an `error` event and [`EndReason::Error`].
 pub fn run_episode(
     interp: &Interpreter,
     robot: &mut dyn Robot,
     options: &EpisodeOptions,
     scene_name: &str,
-    sink: &mut dyn TraceSink,
     observer: &mut dyn Observer,
 ) -> std::io::Result<EpisodeResult> {
-    let mut run = Run {
-        interp,
-        options,
-        timings: Timings::default(),
-        tracked: None,
-        last: Last::default(),
-        history: History::default(),
-        grasps: Vec::new(),
-        lost: BTreeSet::new(),
-        current: None,
-        unreachable: BTreeSet::new(),
-    };
-    let items = robot.ground_truth().map_or(0, |t| t.item_count()) as u32;
     let params = interp
         .params()
         .map(|(n, v)| match v {
@@ -188,486 +127,271 @@ pub fn run_episode(
             crate::check::program::Literal::Bool(b) => format!("{n}={b}"),
         })
         .collect();
-    let perception = format!("{:?}", interp.strategy().perception.kind).to_lowercase();
-    sink.record(&Event::Start {
+    observer.event(&Event::Start {
+        format: trace::FORMAT,
         strategy: interp.strategy().name.clone(),
         scene: scene_name.to_string(),
         seed: options.seed,
         params,
-        perception,
+        perception: interp.strategy().perception.kind,
     })?;
-    let end = match run.cycles(robot, sink, observer) {
+    let mut run = Run {
+        interp,
+        options,
+        state: LoopState::default(),
+        current: None,
+    };
+    let end = match run.cycles(robot, observer) {
         Ok(end) => end,
         Err(Failure::Trace(e)) => return Err(e),
         Err(Failure::Stop(stop)) => {
-            sink.record(&Event::Error {
-                cycle: run.history.cycles,
-                code: stop.code,
+            observer.event(&Event::Error {
+                cycle: run.state.history.cycles,
+                code: Some(stop.code),
                 message: stop.message,
             })?;
-            "error"
+            EndReason::Error
         }
     };
-    let summary = Summary::new(
-        items,
-        &run.grasps,
-        run.history.pushes,
-        run.lost.len() as u32,
-        robot.elapsed(),
-        run.history.cycles,
+    let h = &run.state.history;
+    let mut summary = Summary {
+        counted: h.counted,
+        grasp_attempts: h.grasps,
+        pushes: h.pushes,
+        robot_seconds: robot.elapsed(),
+        cycles: h.cycles,
         end,
-    );
-    let summary = match robot.ground_truth() {
-        Some(_) => summary,
-        None => summary.without_ground_truth(run.history.counted, run.history.grasps),
+        ..Summary::default()
     };
-    sink.record(&Event::End {
+    observer.ending(&mut summary, robot);
+    let summary = summary.rated();
+    observer.event(&Event::End {
         summary: summary.clone(),
     })?;
     Ok(EpisodeResult {
         summary,
-        grasps: run.grasps,
-        timings: run.timings,
         last_observation: run.current,
     })
-}
-
-enum Failure {
-    Trace(std::io::Error),
-    Stop(Stop),
-}
-
-impl From<crate::robot::RobotError> for Failure {
-    fn from(e: crate::robot::RobotError) -> Failure {
-        Failure::Stop(Stop::new("pile::robot", &e))
-    }
-}
-
-impl From<perception::PerceptionError> for Failure {
-    fn from(e: perception::PerceptionError) -> Failure {
-        Failure::Stop(Stop::new("pile::perception", &e))
-    }
-}
-
-impl From<crate::planning::PlanError> for Failure {
-    fn from(e: crate::planning::PlanError) -> Failure {
-        use miette::Diagnostic;
-        let code = e.code().map_or("pile::plan".to_string(), |c| c.to_string());
-        Failure::Stop(Stop::new(&code, &e))
-    }
-}
-
-fn trace(r: std::io::Result<()>) -> Result<(), Failure> {
-    r.map_err(Failure::Trace)
 }
 
 struct Run<'a, 'p> {
     interp: &'a Interpreter<'p>,
     options: &'a EpisodeOptions,
-    timings: Timings,
-    tracked: Option<Tracked>,
-    last: Last,
-    history: History,
-    grasps: Vec<GraspRecord>,
-    lost: BTreeSet<u32>,
-    current: Option<(Observation, SceneState)>,
-    /// Units of the current observation that no push can reach.
-    unreachable: BTreeSet<perception::UnitId>,
+    state: LoopState,
+    current: Option<Perceived>,
+}
+
+fn record(observer: &mut dyn Observer, event: Event) -> Result<(), Failure> {
+    observer.event(&event).map_err(Failure::Trace)
 }
 
 impl Run<'_, '_> {
-    fn observe(&mut self, robot: &mut dyn Robot) -> Result<(Observation, SceneState), Failure> {
-        self.unreachable.clear();
-        let t = Instant::now();
-        let observation = robot.observe()?;
-        self.timings.observe += t.elapsed();
-        let t = Instant::now();
-        // Only the workspace holds the pile: the arrangement area and the rest of the table
-        // are not spatial units.
-        let w = robot.workspace();
-        let mut params = self.options.segment.clone();
-        params.workspace = Some(crop(&w));
-        let scene = segment(&observation, &params)?;
-        self.timings.segment += t.elapsed();
-        Ok((observation, scene))
+    fn observe(
+        &mut self,
+        robot: &mut dyn Robot,
+        observer: &mut dyn Observer,
+    ) -> Result<Perceived, Failure> {
+        self.state.observed();
+        Ok(cycle::observe(robot, &self.options.segment, observer)?)
     }
 
     fn cycles(
         &mut self,
         robot: &mut dyn Robot,
-        sink: &mut dyn TraceSink,
         observer: &mut dyn Observer,
-    ) -> Result<&'static str, Failure> {
-        let (obs, scene) = self.observe(robot)?;
-        self.current = Some((obs, scene));
+    ) -> Result<EndReason, Failure> {
+        let first = self.observe(robot, observer)?;
+        self.current = Some(first);
         loop {
-            let (obs, scene) = self.current.clone().expect("an observation");
-            let cycle = self.history.cycles + 1;
-            trace(sink.record(&Event::Observe {
-                cycle,
-                time: robot.elapsed(),
-                units: unit_rows(&scene),
-            }))?;
+            let now = self.current.take().expect("an observation");
+            let cycle = self.state.history.cycles + 1;
+            observer.observed(cycle, &now);
+            let units = now.unit_rows();
+            self.current = Some(now);
+            record(
+                observer,
+                Event::Observe {
+                    cycle,
+                    time: robot.elapsed(),
+                    units,
+                },
+            )?;
             if cycle > self.options.max_cycles {
-                return Ok("cycle_limit");
+                return Ok(EndReason::CycleLimit);
             }
             if robot.elapsed() > self.options.max_robot_seconds {
-                return Ok("time_limit");
+                return Ok(EndReason::TimeLimit);
             }
-            let t = Instant::now();
-            let decision = {
-                let ctx =
-                    LoopContext::new(&scene, self.tracked.as_ref(), &self.last, &self.history)
-                        .without(self.unreachable.iter().copied());
-                self.interp.decide(&ctx)
-            };
-            self.timings.decide += t.elapsed();
-            let decision = decision.map_err(|e| {
-                let located = e.located(&self.interp.program().sources);
-                Failure::Stop(Stop {
-                    code: Some(code_of(&located)),
-                    message: render_plain(&located),
-                })
-            })?;
-            let Decision::Act {
-                target,
-                kept,
-                confident,
-                action,
-            } = decision
-            else {
-                // Units are left that no push can reach: not done.
-                return Ok(if self.unreachable.is_empty() {
-                    "done"
-                } else {
-                    "unreachable"
-                });
-            };
-            self.history.cycles = cycle;
-            let target = perception::UnitId(target.0);
-            if self.tracked.as_ref().is_none_or(|t| t.unit != target) {
-                self.tracked = Some(Tracked::new(target));
+            let now = self.current.take().expect("an observation");
+            let next = self.cycle(cycle, &now, robot, observer);
+            // A cycle that failed before observing again leaves `now` as the last observation.
+            self.current = Some(match next {
+                Ok(Step::Next(after)) => *after,
+                Ok(Step::Again) => {
+                    // Nothing moved: decide again on the same observation.
+                    self.current = Some(now);
+                    continue;
+                }
+                Ok(Step::End(end)) => {
+                    self.current = Some(now);
+                    return Ok(end);
+                }
+                Err(e) => {
+                    self.current = Some(now);
+                    return Err(e);
+                }
+            });
+            let lost = observer.acted(cycle, robot);
+            for event in lost {
+                record(observer, event)?;
             }
-            let why = if kept {
-                let t = self.tracked.as_ref().expect("tracked");
-                format!("{} pushes, ratio {:.2}", t.pushes, t.ratio.ratio)
+        }
+    }
+
+    /// One cycle on the observation `now`: decide, plan, act, observe again, evaluate and
+    /// update.
+    fn cycle(
+        &mut self,
+        cycle: u32,
+        now: &Perceived,
+        robot: &mut dyn Robot,
+        observer: &mut dyn Observer,
+    ) -> Result<Step, Failure> {
+        let decision = cycle::decide(self.interp, &now.scene, &self.state, observer)
+            .map_err(|e| self.strategy_failure(e))?;
+        let Decision::Act {
+            target,
+            kept,
+            confident,
+            action,
+        } = decision
+        else {
+            // Units are left that no push can reach: not done.
+            return Ok(Step::End(if self.state.unreachable.is_empty() {
+                EndReason::Done
             } else {
-                let area = scene.unit(target).map_or(0.0, |u| u.footprint_area);
-                format!("{:.1} cm2 of {} units", area * 1e4, scene.units.len())
-            };
-            trace(sink.record(&Event::Target {
+                EndReason::Unreachable
+            }));
+        };
+        self.state.history.cycles = cycle;
+        let reason = self.state.target(target, kept, &now.scene);
+        record(
+            observer,
+            Event::Target {
                 cycle,
-                unit: target.0,
+                unit: target,
                 kept,
-                why,
-            }))?;
-            let unit = scene
-                .unit(target)
-                .expect("the strategy chose a unit of the scene");
-            let others = other_footprints(&scene, target);
-            let others: Vec<&Footprint> = others.iter().collect();
-            let bounds = bounds(&robot.workspace());
-            match action {
-                Action::Push(push) => {
-                    let seed = self.options.seed ^ (u64::from(cycle) << 32);
-                    let plan = match self.options.push.plan(
-                        &footprint(unit),
-                        heights(unit),
-                        &others,
-                        &bounds,
-                        &push,
-                        seed,
-                    ) {
+                reason,
+            },
+        )?;
+        let unit = now
+            .scene
+            .unit(target)
+            .expect("the strategy chose a unit of the scene");
+        let o = self.options;
+        match action {
+            Action::Push(push) => {
+                let seed = o.seed ^ (u64::from(cycle) << 32);
+                let workspace = robot.workspace();
+                let plan =
+                    match cycle::plan_push(&o.push, &now.scene, target, &push, &workspace, seed) {
                         Ok(plan) => plan,
-                        Err(e @ crate::planning::PlanError::NoFeasiblePush { .. }) => {
-                            // No push of this unit stays in the workspace (a unit at its edge):
-                            // the strategy decides again without it until the scene changes.
-                            trace(sink.record(&Event::Act {
-                                cycle,
-                                confident,
-                                action: "skip".into(),
-                                plan: format!(
-                                    "{e}; unit {} is left out until the scene changes",
-                                    target.0
-                                ),
-                            }))?;
-                            self.unreachable.insert(target);
-                            if self.tracked.as_ref().is_some_and(|t| t.unit == target) {
-                                self.tracked = None;
-                            }
-                            continue;
+                        Err(e @ PlanError::NoFeasiblePush { .. }) => {
+                            // No push of this unit stays in the workspace (a unit at its edge): the
+                            // strategy decides again without it until the scene changes.
+                            let act = ActRow::Skip {
+                                unit: target,
+                                reason: e.to_string(),
+                            };
+                            record(
+                                observer,
+                                Event::Act {
+                                    cycle,
+                                    confident,
+                                    act,
+                                },
+                            )?;
+                            self.state.unreachable(target);
+                            return Ok(Step::Again);
                         }
                         Err(e) => return Err(e.into()),
                     };
-                    let text = format!(
-                        "from ({:.3}, {:.3}) m toward {:.0} deg, {:.1} cm (target moves {:.1} cm) at {:.1} cm{}",
-                        plan.start.x,
-                        plan.start.y,
-                        plan.direction.y.atan2(plan.direction.x).to_degrees(),
-                        plan.length * 100.0,
-                        plan.motion * 100.0,
-                        plan.height * 100.0,
-                        if plan.boxed_in {
-                            "; boxed in: from the freest side"
-                        } else {
-                            ""
-                        }
-                    );
-                    trace(sink.record(&Event::Act {
+                let planned = Planned::Push(plan);
+                let act = planned.row();
+                record(
+                    observer,
+                    Event::Act {
                         cycle,
                         confident,
-                        action: "push".into(),
-                        plan: text,
-                    }))?;
-                    observer.decided(cycle, &obs, &scene, target, &Planned::Push(plan));
-                    let command = PushCommand {
-                        start: plan.start,
-                        direction: plan.direction,
-                        length: plan.length,
-                        height: plan.height,
-                    };
-                    let t = Instant::now();
-                    robot.push(&command)?;
-                    self.timings.act += t.elapsed();
-                    self.history.pushes += 1;
-                    let (after_obs, after_scene) = self.observe(robot)?;
-                    self.after_push(
-                        cycle,
-                        (&obs, &scene),
-                        (&after_obs, &after_scene),
-                        target,
-                        sink,
-                    )?;
-                    self.current = Some((after_obs, after_scene));
-                }
-                Action::Grasp(grasp) => {
-                    // The fingers go down to half the height of what lies under the grasp
-                    // centre (to the table over a gap), not of the unit's highest point.
-                    let print = footprint(unit);
-                    let under = top_near(unit, print.centroid, self.options.grasp_probe);
-                    let plan = self.options.grasp.plan(&print, under, &grasp);
-                    let opening = plan.opening.min(robot.max_opening());
-                    let text = format!(
-                        "at ({:.3}, {:.3}) m, closing along {:.0} deg, opening {:.1} cm (unit {:.1} cm wide)",
-                        plan.center.x,
-                        plan.center.y,
-                        plan.yaw.to_degrees(),
-                        opening * 100.0,
-                        plan.width * 100.0
-                    );
-                    trace(sink.record(&Event::Act {
+                        act,
+                    },
+                )?;
+                observer.decided(cycle, now, target, &planned);
+                cycle::push(robot, &plan, observer)?;
+                self.state.push_made();
+                let after = self.observe(robot, observer)?;
+                let kind = self.interp.strategy().perception.kind;
+                let evidence =
+                    cycle::evaluate_push(now, &after, target, kind, &o.evaluate, observer)?;
+                let model = (kind != PerceptionKind::None).then_some(&o.model);
+                let evaluation = self.state.pushed(&evidence, model);
+                record(observer, Event::Evaluate { cycle, evaluation })?;
+                Ok(Step::Next(Box::new(after)))
+            }
+            Action::Grasp(grasp) => {
+                let plan =
+                    cycle::plan_grasp(&o.grasp, o.grasp_probe, unit, &grasp, robot.max_opening());
+                let planned = Planned::Grasp(plan);
+                let act = planned.row();
+                record(
+                    observer,
+                    Event::Act {
                         cycle,
                         confident,
-                        action: "grasp".into(),
-                        plan: text,
-                    }))?;
-                    observer.decided(cycle, &obs, &scene, target, &Planned::Grasp(plan));
-                    let in_target = robot
-                        .ground_truth()
-                        .map(|t| t.items_in_pixels(&unit.cloud.pixels, self.options.item_fraction));
-                    let command = GraspCommand {
-                        center: Point3::new(plan.center.x, plan.center.y, plan.height),
-                        yaw: plan.yaw,
-                        opening,
-                    };
-                    let t = Instant::now();
-                    let report = robot.grasp_and_place(&command)?;
-                    self.timings.act += t.elapsed();
-                    let counted = !report.fingers_closed_fully;
-                    self.history.grasps += 1;
-                    self.history.counted += u32::from(counted);
-                    let (outcome, target_items, grasped_items) =
-                        match (in_target, robot.ground_truth()) {
-                            (Some(items), Some(truth)) => {
-                                let record = GraspRecord::new(
-                                    cycle,
-                                    items,
-                                    truth.last_grasp_placed(),
-                                    counted,
-                                );
-                                let out = (
-                                    Some(record.outcome),
-                                    record.target_items.iter().copied().collect(),
-                                    record.grasped_items.iter().copied().collect(),
-                                );
-                                self.grasps.push(record);
-                                out
-                            }
-                            _ => (None, Vec::new(), Vec::new()),
-                        };
-                    trace(sink.record(&Event::Grasp {
+                        act,
+                    },
+                )?;
+                observer.decided(cycle, now, target, &planned);
+                observer.grasping(cycle, unit, robot);
+                let report = cycle::grasp(robot, &plan, observer)?;
+                let counted = !report.fingers_closed_fully;
+                self.state.grasp_made(counted);
+                let truth = observer.grasped(cycle, counted, robot);
+                record(
+                    observer,
+                    Event::Grasp {
                         cycle,
                         counted,
                         final_opening: report.final_opening,
-                        outcome,
-                        target_items,
-                        grasped_items,
-                    }))?;
-                    let (after_obs, after_scene) = self.observe(robot)?;
-                    self.after_grasp(counted, (&obs, &scene), (&after_obs, &after_scene), target);
-                    self.current = Some((after_obs, after_scene));
-                }
-            }
-            if let Some(truth) = robot.ground_truth() {
-                let lost: Vec<u32> = truth.lost_items().difference(&self.lost).copied().collect();
-                if !lost.is_empty() {
-                    self.lost.extend(lost.iter().copied());
-                    trace(sink.record(&Event::Lost { cycle, items: lost }))?;
-                }
+                        truth,
+                    },
+                )?;
+                let after = self.observe(robot, observer)?;
+                let topology =
+                    (!counted).then(|| cycle::rematch(now, &after, target, &o.evaluate.matching));
+                self.state.grasped(counted, topology.as_ref());
+                Ok(Step::Next(Box::new(after)))
             }
         }
     }
 
-    /// EvaluateAction and UpdateState after a push.
-    fn after_push(
-        &mut self,
-        cycle: u32,
-        before: (&Observation, &SceneState),
-        after: (&Observation, &SceneState),
-        target: perception::UnitId,
-        sink: &mut dyn TraceSink,
-    ) -> Result<(), Failure> {
-        let t = Instant::now();
-        let evidence = if self.interp.strategy().perception.kind == PerceptionKind::None {
-            let topology = perception::matching::match_target(
-                before,
-                after,
-                target,
-                &self.options.evaluate.matching,
-            );
-            Evidence::none(topology)
-        } else {
-            let b = View {
-                observation: before.0,
-                scene: before.1,
-            };
-            let a = View {
-                observation: after.0,
-                scene: after.1,
-            };
-            evaluate(b, a, Target::Unit(target), &self.options.evaluate)?
-        };
-        self.timings.evaluate += t.elapsed();
-        let assessed = if self.interp.strategy().perception.kind == PerceptionKind::None {
-            None
-        } else {
-            self.options.model.assess(&evidence)
-        };
-        let translation = evidence.translation();
-        let mut last = Last {
-            action: "push".into(),
-            topology: topology_name(&evidence.topology).into(),
-            matched: evidence.topology.after_unit().is_some(),
-            removed: false,
-            counted: false,
-            ratio: assessed.map_or(1.0, |(_, r)| r),
-            match_fraction: evidence.best().map_or(0.0, |b| b.match_fraction),
-            translation: translation.unwrap_or(0.0),
-            rotation: evidence.rotation_deg().map_or(0.0, f64::to_radians),
-            motion: match assessed {
-                None => "still",
-                Some((MotionClass::Small, _)) => "small",
-                Some((MotionClass::Large, _)) => "large",
-            }
-            .into(),
-        };
-        match (evidence.topology.after_unit(), self.tracked.as_mut()) {
-            (Some(after_unit), Some(tracked)) => {
-                tracked.unit = after_unit;
-                tracked.pushes += 1;
-                tracked.pushes_since_grasp += 1;
-                if let Some((_, r)) = assessed {
-                    tracked.ratio.push(r);
-                }
-            }
-            _ => {
-                self.tracked = None;
-                self.history.resets += 1;
-                last.matched = false;
-            }
-        }
-        let cumulative = self.tracked.as_ref().map_or(1.0, |t| t.ratio.ratio);
-        let evaluation = EvaluationRow {
-            topology: last.topology.clone(),
-            matched_unit: evidence.topology.after_unit().map(|u| u.0),
-            translation,
-            rotation_deg: evidence.rotation_deg(),
-            match_fraction: evidence.best().map(|b| b.match_fraction),
-            candidates: evidence.candidates.len() as u32,
-            motion: last.motion.clone(),
-            ratio: last.ratio,
-            cumulative_ratio: cumulative,
-        };
-        self.last = last;
-        trace(sink.record(&Event::Evaluate { cycle, evaluation }))
-    }
-
-    /// UpdateState after a grasp: a counted item removes the target; otherwise the target is
-    /// matched again (or reset) and the next grasp waits for more pushes.
-    fn after_grasp(
-        &mut self,
-        counted: bool,
-        before: (&Observation, &SceneState),
-        after: (&Observation, &SceneState),
-        target: perception::UnitId,
-    ) {
-        let mut last = Last {
-            action: "grasp".into(),
-            counted,
-            ..Last::default()
-        };
-        if counted {
-            last.removed = true;
-            last.topology = "vanished".into();
-            self.tracked = None;
-        } else {
-            let topology = perception::matching::match_target(
-                before,
-                after,
-                target,
-                &self.options.evaluate.matching,
-            );
-            last.topology = topology_name(&topology).into();
-            match (topology.after_unit(), self.tracked.as_mut()) {
-                (Some(after_unit), Some(tracked)) => {
-                    tracked.unit = after_unit;
-                    tracked.grasps += 1;
-                    tracked.pushes_since_grasp = 0;
-                    last.matched = true;
-                }
-                _ => {
-                    self.tracked = None;
-                    self.history.resets += 1;
-                }
-            }
-        }
-        self.last = last;
-    }
-}
-
-/// The language's topology symbol for perception's outcome (`unmoved` is a match).
-fn topology_name(topology: &Topology) -> &'static str {
-    match topology {
-        Topology::Matched { .. } | Topology::Unmoved { .. } | Topology::Scene => "matched",
-        Topology::Vanished => "vanished",
-        Topology::Split { .. } => "split",
-        Topology::Merged { .. } => "merged",
-    }
-}
-
-fn unit_rows(scene: &SceneState) -> Vec<UnitRow> {
-    scene
-        .units
-        .iter()
-        .map(|u| UnitRow {
-            id: u.id.0,
-            points: u.point_count() as u32,
-            area: u.footprint_area,
-            height: u.height,
-            x: u.centroid.x,
-            y: u.centroid.y,
+    fn strategy_failure(&self, e: RuntimeError) -> Failure {
+        let located = e.located(&self.interp.program().sources);
+        Failure::Stop(Stop {
+            code: code_of(&located),
+            message: render_plain(&located),
         })
-        .collect()
+    }
+}
+
+/// What a cycle leads to.
+enum Step {
+    /// The action was made and this is the observation after it.
+    Next(Box<Perceived>),
+    /// Nothing was done (the target was unreachable): decide again on the same observation.
+    Again,
+    /// The strategy is done.
+    End(EndReason),
 }
 
 fn code_of(d: &crate::diagnostic::Located) -> String {

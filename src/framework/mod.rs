@@ -1,16 +1,30 @@
 //! The pile interaction framework (Fig. 3): the loop that binds a strategy to perception,
 //! planning and a robot, and the trace it leaves.
+//!
+//! One cycle, stage by stage ([`cycle`]): observe → decide → plan → act → evaluate → update
+//! ([`state::LoopState`]); [`run_episode`] sequences them. Everything that watches is an
+//! [`Observer`]: the trace sinks ([`trace`]), pictures, [`Timings`], and scoring from ground
+//! truth (in `experiment`, which this module never imports).
 
+mod context;
+pub mod cycle;
 mod episode;
+pub mod geometry;
+mod observer;
+mod options;
 pub mod pictures;
 pub mod state;
+mod summary;
 mod timing;
 pub mod trace;
 
-pub use episode::{EpisodeOptions, EpisodeResult, Observer, Planned, run_episode};
+pub use context::LoopContext;
+pub use cycle::{Perceived, Planned, StageError};
+pub use episode::{DEFAULT_MAX_CYCLES, EpisodeOptions, EpisodeResult, run_episode};
+pub use observer::{Observer, Observers, Stage};
+pub use options::evaluate_params;
+pub use summary::{OutcomeCounts, Summary};
 pub use timing::Timings;
-
-use crate::experiment::Summary;
 
 /// An episode's Table II rows as text.
 pub fn summary_table(s: &Summary) -> String {
@@ -47,4 +61,4 @@ pub fn summary_table(s: &Summary) -> String {
     ]
     .join("\n")
 }
-pub use trace::{Event, JsonLines, MemorySink, Text, TraceSink};
+pub use trace::{Event, JsonLines, MemorySink, Text};

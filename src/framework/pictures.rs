@@ -4,7 +4,7 @@
 use image::{Rgb, RgbImage};
 use nalgebra::{Point2, Point3};
 
-use super::episode::Planned;
+use super::cycle::Planned;
 use crate::observation::Observation;
 use crate::perception::{SceneState, UnitId};
 

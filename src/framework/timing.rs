@@ -1,4 +1,4 @@
-//! Wall time per stage of the loop, for `pile run`'s report and the benchmarks.
+//! Wall time per stage of the loop (an observer), for `pile run`'s report and the benchmarks.
 
 use std::fmt;
 use std::time::Duration;
@@ -30,5 +30,19 @@ impl fmt::Display for Timings {
             ms(self.decide),
             ms(self.act)
         )
+    }
+}
+
+impl super::Observer for Timings {
+    fn stage(&mut self, stage: super::Stage, wall: Duration) {
+        use super::Stage;
+        let slot = match stage {
+            Stage::Observe => &mut self.observe,
+            Stage::Segment => &mut self.segment,
+            Stage::Evaluate => &mut self.evaluate,
+            Stage::Decide => &mut self.decide,
+            Stage::Act => &mut self.act,
+        };
+        *slot += wall;
     }
 }

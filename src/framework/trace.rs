@@ -1,20 +1,28 @@
-//! The trace of an episode: one event per stage of the interaction loop, written as JSON
-//! lines (flushed as it goes, so a crash loses nothing completed) and as readable text.
+//! The trace of an episode: one typed event per stage of the interaction loop, written as
+//! JSON lines (flushed as it goes, so a crash loses nothing completed) and as readable text.
 //!
-//! Sinks are observers: the loop records events and never reads them back.
+//! Sinks are observers ([`Observer::event`]): the loop records events and never reads them
+//! back. The JSON form is versioned ([`FORMAT`], in the `start` event) and described field by
+//! field in `docs/trace.md`.
 
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::{Outcome, Summary};
+use super::observer::Observer;
+use super::summary::Summary;
+use crate::vocab::{Motion, Outcome, PerceptionKind, Topology, UnitId};
+
+/// The version of the JSON-lines trace format, recorded in every `start` event. Version 2:
+/// typed plans and target reasons, symbols as enums, ground truth of a grasp in `truth`.
+pub const FORMAT: u32 = 2;
 
 /// A unit as the trace shows it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UnitRow {
     /// Unit id.
-    pub id: u32,
+    pub id: UnitId,
     /// Cloud points.
     pub points: u32,
     /// Footprint area, m².
@@ -27,13 +35,84 @@ pub struct UnitRow {
     pub y: f64,
 }
 
-/// What perception said about the last action.
+/// Why the target of a cycle is the one it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "by", rename_all = "snake_case")]
+pub enum TargetReason {
+    /// `keep target when` held: the last target, with its evidence so far.
+    Kept {
+        /// Pushes on it since it became the target.
+        pushes: u32,
+        /// Its cumulative likelihood ratio.
+        ratio: f64,
+    },
+    /// `select` chose it.
+    Selected {
+        /// Its footprint area, m².
+        area: f64,
+        /// Units the strategy chose from.
+        units: u32,
+    },
+}
+
+/// A push as planned (table frame, metres and degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PushRow {
+    /// Where the fingertips start, m.
+    pub start: [f64; 2],
+    /// The boundary point the push goes through, m.
+    pub contact: [f64; 2],
+    /// Direction of motion, degrees from the table's +x axis.
+    pub direction_deg: f64,
+    /// Fingertip travel, m.
+    pub length: f64,
+    /// Planned motion of the target, m.
+    pub motion: f64,
+    /// Fingertip height above the table, m.
+    pub height: f64,
+    /// No contact had room behind it: the push comes from the freest side.
+    pub boxed_in: bool,
+}
+
+/// A grasp as commanded (table frame, metres and degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GraspRow {
+    /// Grasp centre on the table plane, m.
+    pub center: [f64; 2],
+    /// Fingertip height at the bottom of the descent, m.
+    pub height: f64,
+    /// Closing direction, degrees from the table's +x axis.
+    pub yaw_deg: f64,
+    /// Opening before the descent (capped by the gripper), m.
+    pub opening: f64,
+    /// The unit's footprint extent along the closing direction, m.
+    pub width: f64,
+}
+
+/// What the loop does in a cycle, with its plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "action", rename_all = "snake_case")]
+pub enum ActRow {
+    /// A push.
+    Push(PushRow),
+    /// A grasp.
+    Grasp(GraspRow),
+    /// No push of the target stays in the workspace: it is left out until the scene changes.
+    Skip {
+        /// The unit left out.
+        unit: UnitId,
+        /// The planner's reason.
+        reason: String,
+    },
+}
+
+/// What perception said about the last push.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvaluationRow {
-    /// `matched`, `vanished`, `split`, `merged` or `reset`.
-    pub topology: String,
+    /// What the push did to the target's unit.
+    pub topology: Topology,
     /// The target's unit in the new observation, when matched.
-    pub matched_unit: Option<u32>,
+    pub matched_unit: Option<UnitId>,
     /// Translation of the best transform, m.
     pub translation: Option<f64>,
     /// Rotation of the best transform, degrees.
@@ -42,12 +121,23 @@ pub struct EvaluationRow {
     pub match_fraction: Option<f64>,
     /// Candidate transforms evaluated.
     pub candidates: u32,
-    /// `still`, `small` or `large`.
-    pub motion: String,
+    /// Motion class of the best transform.
+    pub motion: Motion,
     /// This push's likelihood ratio.
     pub ratio: f64,
     /// The target's cumulative ratio after it.
     pub cumulative_ratio: f64,
+}
+
+/// A grasp judged by ground truth (simulation only).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspTruth {
+    /// Table I class.
+    pub outcome: Outcome,
+    /// Items in the target unit.
+    pub target_items: Vec<u32>,
+    /// Items delivered to the arrangement area.
+    pub grasped_items: Vec<u32>,
 }
 
 /// One event of an episode.
@@ -56,6 +146,8 @@ pub struct EvaluationRow {
 pub enum Event {
     /// The episode starts.
     Start {
+        /// The trace format version ([`FORMAT`]).
+        format: u32,
         /// Strategy name.
         strategy: String,
         /// Scene file or robot name.
@@ -65,7 +157,7 @@ pub enum Event {
         /// Param values, `name=value`.
         params: Vec<String>,
         /// Perception module.
-        perception: String,
+        perception: PerceptionKind,
     },
     /// An observation was segmented.
     Observe {
@@ -81,11 +173,11 @@ pub enum Event {
         /// Cycle.
         cycle: u32,
         /// Unit id.
-        unit: u32,
+        unit: UnitId,
         /// Kept from the last cycle (`keep target when`), else selected.
         kept: bool,
-        /// Why, in words.
-        why: String,
+        /// Why.
+        reason: TargetReason,
     },
     /// An action was decided and planned.
     Act {
@@ -93,10 +185,9 @@ pub enum Event {
         cycle: u32,
         /// ConfidentOfSingulation.
         confident: bool,
-        /// `push` or `grasp`.
-        action: String,
-        /// The plan in words: start, direction, length; or centre, yaw, opening.
-        plan: String,
+        /// The action and its plan.
+        #[serde(flatten)]
+        act: ActRow,
     },
     /// Perception evaluated the last push.
     Evaluate {
@@ -113,12 +204,8 @@ pub enum Event {
         counted: bool,
         /// Inner finger distance after closing, m.
         final_opening: f64,
-        /// Table I class (simulation only).
-        outcome: Option<Outcome>,
-        /// Items in the target unit (simulation only).
-        target_items: Vec<u32>,
-        /// Items delivered (simulation only).
-        grasped_items: Vec<u32>,
+        /// Ground truth (simulation only).
+        truth: Option<GraspTruth>,
     },
     /// Items left the scene without being delivered (simulation only).
     Lost {
@@ -143,12 +230,6 @@ pub enum Event {
     },
 }
 
-/// Where trace events go.
-pub trait TraceSink {
-    /// Records one event. Implementations write it out before returning.
-    fn record(&mut self, event: &Event) -> io::Result<()>;
-}
-
 /// Keeps events in memory (for tests and reports).
 #[derive(Debug, Default)]
 pub struct MemorySink {
@@ -156,8 +237,8 @@ pub struct MemorySink {
     pub events: Vec<Event>,
 }
 
-impl TraceSink for MemorySink {
-    fn record(&mut self, event: &Event) -> io::Result<()> {
+impl Observer for MemorySink {
+    fn event(&mut self, event: &Event) -> io::Result<()> {
         self.events.push(event.clone());
         Ok(())
     }
@@ -175,8 +256,8 @@ impl<W: Write> JsonLines<W> {
     }
 }
 
-impl<W: Write> TraceSink for JsonLines<W> {
-    fn record(&mut self, event: &Event) -> io::Result<()> {
+impl<W: Write> Observer for JsonLines<W> {
+    fn event(&mut self, event: &Event) -> io::Result<()> {
         serde_json::to_writer(&mut self.out, event)?;
         self.out.write_all(b"\n")?;
         self.out.flush()
@@ -195,31 +276,10 @@ impl<W: Write> Text<W> {
     }
 }
 
-impl<W: Write> TraceSink for Text<W> {
-    fn record(&mut self, event: &Event) -> io::Result<()> {
+impl<W: Write> Observer for Text<W> {
+    fn event(&mut self, event: &Event) -> io::Result<()> {
         self.out.write_all(render(event).as_bytes())?;
         self.out.flush()
-    }
-}
-
-/// Several sinks at once.
-pub struct Fanout<'a> {
-    sinks: Vec<&'a mut dyn TraceSink>,
-}
-
-impl<'a> Fanout<'a> {
-    /// Records into every sink given.
-    pub fn new(sinks: Vec<&'a mut dyn TraceSink>) -> Fanout<'a> {
-        Fanout { sinks }
-    }
-}
-
-impl TraceSink for Fanout<'_> {
-    fn record(&mut self, event: &Event) -> io::Result<()> {
-        for sink in &mut self.sinks {
-            sink.record(event)?;
-        }
-        Ok(())
     }
 }
 
@@ -233,6 +293,7 @@ pub fn render(event: &Event) -> String {
             seed,
             params,
             perception,
+            ..
         } => {
             let _ = write!(
                 s,
@@ -264,24 +325,62 @@ pub fn render(event: &Event) -> String {
         Event::Target {
             cycle,
             unit,
-            kept,
-            why,
+            reason,
+            ..
         } => {
-            let how = if *kept { "kept" } else { "selected" };
-            let _ = write!(s, "{cycle:>4} target    unit {unit} {how}: {why}");
+            let _ = match reason {
+                TargetReason::Kept { pushes, ratio } => write!(
+                    s,
+                    "{cycle:>4} target    unit {unit} kept: {pushes} pushes, ratio {ratio:.2}"
+                ),
+                TargetReason::Selected { area, units } => write!(
+                    s,
+                    "{cycle:>4} target    unit {unit} selected: {:.1} cm2 of {units} units",
+                    area * 1e4
+                ),
+            };
         }
         Event::Act {
             cycle,
             confident,
-            action,
-            plan,
+            act,
         } => {
             let why = if *confident {
                 "confident"
             } else {
                 "not confident"
             };
-            let _ = write!(s, "{cycle:>4} act       {why}: {action} {plan}");
+            let _ = write!(s, "{cycle:>4} act       {why}: ");
+            let _ = match act {
+                ActRow::Push(p) => write!(
+                    s,
+                    "push from ({:.3}, {:.3}) m toward {:.0} deg, {:.1} cm (target moves {:.1} cm) at {:.1} cm{}",
+                    p.start[0],
+                    p.start[1],
+                    p.direction_deg,
+                    p.length * 100.0,
+                    p.motion * 100.0,
+                    p.height * 100.0,
+                    if p.boxed_in {
+                        "; boxed in: from the freest side"
+                    } else {
+                        ""
+                    }
+                ),
+                ActRow::Grasp(g) => write!(
+                    s,
+                    "grasp at ({:.3}, {:.3}) m, closing along {:.0} deg, opening {:.1} cm (unit {:.1} cm wide)",
+                    g.center[0],
+                    g.center[1],
+                    g.yaw_deg,
+                    g.opening * 100.0,
+                    g.width * 100.0
+                ),
+                ActRow::Skip { unit, reason } => write!(
+                    s,
+                    "skip {reason}; unit {unit} is left out until the scene changes"
+                ),
+            };
         }
         Event::Evaluate {
             cycle,
@@ -306,8 +405,7 @@ pub fn render(event: &Event) -> String {
             cycle,
             counted,
             final_opening,
-            outcome,
-            ..
+            truth,
         } => {
             let verdict = if *counted {
                 "counted"
@@ -319,8 +417,8 @@ pub fn render(event: &Event) -> String {
                 "{cycle:>4} grasp     {verdict} (opening {:.1} cm)",
                 final_opening * 100.0
             );
-            if let Some(o) = outcome {
-                let _ = write!(s, "; truth: {}", o.label());
+            if let Some(t) = truth {
+                let _ = write!(s, "; truth: {}", t.outcome.label());
             }
         }
         Event::Lost { cycle, items } => {
@@ -350,9 +448,20 @@ mod tests {
         let events = vec![
             Event::Target {
                 cycle: 1,
-                unit: 3,
+                unit: UnitId(3),
                 kept: false,
-                why: "smallest footprint".into(),
+                reason: TargetReason::Selected {
+                    area: 0.003,
+                    units: 4,
+                },
+            },
+            Event::Act {
+                cycle: 1,
+                confident: false,
+                act: ActRow::Skip {
+                    unit: UnitId(3),
+                    reason: "no push".into(),
+                },
             },
             Event::Lost {
                 cycle: 2,
@@ -361,7 +470,7 @@ mod tests {
         ];
         let mut sink = JsonLines::new(Vec::new());
         for e in &events {
-            sink.record(e).unwrap();
+            sink.event(e).unwrap();
         }
         let text = String::from_utf8(sink.out).unwrap();
         let back: Vec<Event> = text
@@ -375,6 +484,7 @@ mod tests {
                 .unwrap()
                 .starts_with(r#"{"event":"target""#)
         );
+        assert!(text.contains(r#""action":"skip""#), "{text}");
     }
 
     #[test]
@@ -382,9 +492,19 @@ mod tests {
         let line = render(&Event::Act {
             cycle: 12,
             confident: false,
-            action: "push".into(),
-            plan: "4.0 cm".into(),
+            act: ActRow::Push(PushRow {
+                start: [0.1, -0.2],
+                contact: [0.11, -0.2],
+                direction_deg: 90.0,
+                length: 0.04,
+                motion: 0.03,
+                height: 0.02,
+                boxed_in: false,
+            }),
         });
-        assert_eq!(line, "  12 act       not confident: push 4.0 cm\n");
+        assert_eq!(
+            line,
+            "  12 act       not confident: push from (0.100, -0.200) m toward 90 deg, 4.0 cm (target moves 3.0 cm) at 2.0 cm\n"
+        );
     }
 }

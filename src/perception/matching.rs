@@ -60,6 +60,17 @@ impl Topology {
         }
     }
 
+    /// The language's topology symbol for this outcome (`unmoved` and `scene` are matches).
+    pub fn symbol(&self) -> crate::vocab::Topology {
+        use crate::vocab::Topology as T;
+        match self {
+            Topology::Matched { .. } | Topology::Unmoved { .. } | Topology::Scene => T::Matched,
+            Topology::Vanished => T::Vanished,
+            Topology::Split { .. } => T::Split,
+            Topology::Merged { .. } => T::Merged,
+        }
+    }
+
     /// Short name: scene, matched, unmoved, vanished, split, merged.
     pub fn name(&self) -> &'static str {
         match self {

@@ -23,8 +23,9 @@ pub struct ShapeParams {
 impl Default for ShapeParams {
     fn default() -> Self {
         ShapeParams {
-            perturbations: 6,
-            max_angle_deg: 8.0,
+            // The `perception shape` options' defaults (builtins), which a test keeps equal.
+            perturbations: 20,
+            max_angle_deg: 10.0,
             seed: 0,
         }
     }
@@ -104,7 +105,8 @@ mod tests {
         let turn = Isometry3::new(Vector3::new(0.03, 0.01, 0.0), Vector3::new(0.0, 0.0, 0.25));
         let after = before.transformed(&turn);
         let c = shape_candidates(&before, &after, &ShapeParams::default());
-        assert_eq!(c.len(), 5 * 7);
+        // Five reference alignments, each with its perturbations.
+        assert_eq!(c.len(), 5 * (1 + ShapeParams::default().perturbations));
         let p = Point3::new(0.1, 0.05, 0.04);
         let best = c
             .iter()

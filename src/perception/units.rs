@@ -5,9 +5,7 @@ use nalgebra::{Isometry3, Matrix3, Point2, Point3, SymmetricEigen, Vector3};
 use super::cloud::Cloud;
 use super::plane::Plane;
 
-/// Identifier of a spatial unit within one [`SceneState`] (its index there).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
-pub struct UnitId(pub u32);
+pub use crate::vocab::UnitId;
 
 /// A cluster of points that may be one item or several (paper Sec. IV).
 ///

@@ -44,6 +44,16 @@ pub struct GraspPlan {
     pub width: f64,
 }
 
+impl From<GraspPlan> for crate::robot::GraspCommand {
+    fn from(plan: GraspPlan) -> Self {
+        crate::robot::GraspCommand {
+            center: nalgebra::Point3::new(plan.center.x, plan.center.y, plan.height),
+            yaw: plan.yaw,
+            opening: plan.opening,
+        }
+    }
+}
+
 impl GraspPlanner {
     /// Plans `action` on a unit with this footprint; `unit_height` is the height of the unit
     /// where the fingers go down (the loop passes its highest point near the grasp centre,

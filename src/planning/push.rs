@@ -85,6 +85,22 @@ impl PushPlan {
     pub fn end(&self) -> Point2<f64> {
         self.start + self.direction * self.length
     }
+
+    /// The direction of motion as an angle in the table plane, degrees from +x.
+    pub fn direction_deg(&self) -> f64 {
+        self.direction.y.atan2(self.direction.x).to_degrees()
+    }
+}
+
+impl From<PushPlan> for crate::robot::PushCommand {
+    fn from(plan: PushPlan) -> Self {
+        crate::robot::PushCommand {
+            start: plan.start,
+            direction: plan.direction,
+            length: plan.length,
+            height: plan.height,
+        }
+    }
 }
 
 struct Candidate {

@@ -1,54 +1,79 @@
-//! `pile run` and `pile demo`: a strategy on a simulated pile or a ROS 2 robot, end to end;
-//! `pile serve-sim`: the simulator served as a ROS 2 robot.
+//! `pile run FILE --scene F`: a strategy on a simulated pile or a ROS 2 robot, end to end,
+//! with its trace, pictures and summary.
 
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use pile::experiment::Scoring;
 use pile::framework::trace::render as render_event;
 use pile::framework::{
-    EpisodeOptions, Event, JsonLines, Observer, Planned, TraceSink, run_episode,
+    DEFAULT_MAX_CYCLES, EpisodeOptions, Event, JsonLines, Observer, Observers, Perceived, Planned,
+    Timings, run_episode,
 };
-use pile::observation::Observation;
-use pile::perception::{self, SceneState};
 use pile::robot::Robot;
-use pile::robot::ros2::{Ros2Config, Ros2Robot, ServeOptions, ServeStop, SimServer};
+use pile::robot::ros2::{Ros2Config, Ros2Robot};
 use pile::robot::sim::{Scene, SimRobot};
+use pile::vocab::{EndReason, UnitId};
 
-use super::{RunArgs, interpreter, load};
+use super::output::{create_parent, downscale, exit, fail, interpreter, load};
 
 /// Which robot `pile run` drives.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub(super) enum RobotKind {
+pub enum RobotKind {
     /// The simulator, in this process (needs `--scene`).
     Sim,
     /// A ROS 2 robot (a PR2 by default; `--robot-config` for others and `pile serve-sim`).
     Ros2,
 }
 
-/// `pile serve-sim`'s arguments.
+/// `pile run`'s arguments.
 #[derive(clap::Args)]
-pub(super) struct ServeArgs {
-    /// The scene file (TOML).
+pub struct Args {
+    /// The strategy file.
+    pub file: PathBuf,
+    /// The strategy's name (default: the file's only strategy).
     #[arg(long)]
-    scene: PathBuf,
-    /// Seed of the pile and of the sensor noise (default: the scene's).
+    pub strategy: Option<String>,
+    /// The scene file (TOML); with `--robot ros2`, optional: the scene being served (its name
+    /// and workspace).
     #[arg(long)]
-    seed: Option<u64>,
-    /// Stop after this many requests (captures and goals).
+    pub scene: Option<PathBuf>,
+    /// The robot: the simulator in this process, or a ROS 2 robot.
+    #[arg(long, value_enum, default_value_t = RobotKind::Sim)]
+    pub robot: RobotKind,
+    /// Robot configuration (TOML): topics, actions, timeouts, workspace, camera pose.
     #[arg(long)]
-    max_requests: Option<u64>,
-    /// Stop after this many seconds of wall time.
+    pub robot_config: Option<PathBuf>,
+    /// Seed of the pile and of every random choice (default: the scene's; with `--robot ros2`
+    /// and no scene, 0).
     #[arg(long)]
-    max_seconds: Option<f64>,
+    pub seed: Option<u64>,
+    /// Override a param: `--set ratio=4.0`.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Write the trace as JSON lines to this file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Write a picture of every decision and of the final scene here.
+    #[arg(long)]
+    pub images: Option<PathBuf>,
+    /// A progress bar instead of the readable trace.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Most interaction cycles.
+    #[arg(long, default_value_t = DEFAULT_MAX_CYCLES)]
+    pub max_cycles: u32,
     /// Camera resolution divisor (1: 640 x 480, 2: 320 x 240, 4: 160 x 120).
     #[arg(long)]
-    downscale: Option<u32>,
-    /// Robot configuration (TOML) with the names and domain to serve under (default: the
-    /// `serve-sim` preset, domain from ROS_DOMAIN_ID).
+    pub downscale: Option<u32>,
+    /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
     #[arg(long)]
-    robot_config: Option<PathBuf>,
+    pub model: Option<PathBuf>,
 }
 
 /// The robot of one run.
@@ -66,28 +91,20 @@ impl Backend {
     }
 }
 
-fn fail(e: &dyn std::fmt::Display) -> ExitCode {
-    eprintln!("error: {e}");
-    ExitCode::FAILURE
-}
-
 /// A scene file with `--seed` and `--downscale` applied.
-fn scene(path: &Path, seed: Option<u64>, downscale: Option<u32>) -> Result<Scene, ExitCode> {
+pub fn scene(path: &Path, seed: Option<u64>, scale: Option<u32>) -> Result<Scene, ExitCode> {
     let mut scene = Scene::load(path).map_err(|e| fail(&e))?;
     if let Some(seed) = seed {
         scene.seed = seed;
     }
-    if let Some(d) = downscale {
-        if ![1, 2, 4].contains(&d) {
-            return Err(fail(&"--downscale must be 1, 2 or 4"));
-        }
+    if let Some(d) = downscale(scale)? {
         scene.camera.downscale = d;
     }
     Ok(scene)
 }
 
 /// The robot `args` asks for, the loop's seed and the scene name for the trace.
-fn backend(args: &RunArgs) -> Result<(Backend, u64, String), ExitCode> {
+fn backend(args: &Args) -> Result<(Backend, u64, String), ExitCode> {
     match args.robot {
         RobotKind::Sim => {
             let Some(path) = &args.scene else {
@@ -134,10 +151,10 @@ struct Console {
     error: Option<String>,
 }
 
-impl TraceSink for Console {
-    fn record(&mut self, event: &Event) -> io::Result<()> {
+impl Observer for Console {
+    fn event(&mut self, event: &Event) -> io::Result<()> {
         if let Some(j) = &mut self.jsonl {
-            j.record(event)?;
+            j.event(event)?;
         }
         if let Event::Error { message, .. } = event {
             self.error = Some(message.trim_end().to_string());
@@ -172,29 +189,21 @@ struct Pictures {
 }
 
 impl Observer for Pictures {
-    fn decided(
-        &mut self,
-        cycle: u32,
-        obs: &Observation,
-        scene: &SceneState,
-        target: perception::UnitId,
-        plan: &Planned,
-    ) {
+    fn decided(&mut self, cycle: u32, view: &Perceived, target: UnitId, plan: &Planned) {
         let path = self.dir.join(format!("cycle_{cycle:03}.png"));
-        if let Err(e) = pile::framework::pictures::decision(obs, scene, target, plan).save(&path) {
+        let picture =
+            pile::framework::pictures::decision(&view.observation, &view.scene, target, plan);
+        if let Err(e) = picture.save(&path) {
             self.error.get_or_insert(format!("{}: {e}", path.display()));
         }
     }
 }
 
-pub(super) fn run(args: &RunArgs) -> ExitCode {
-    match try_run(args) {
-        Ok(code) => code,
-        Err(code) => code,
-    }
+pub fn run(args: &Args) -> ExitCode {
+    exit(try_run(args))
 }
 
-fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
+fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     let program = load(&args.file)?;
     let interp = interpreter(&program, &args.file, args.strategy.as_deref(), &args.set)?;
     let model = match &args.model {
@@ -240,26 +249,24 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         }
         None => None,
     };
-    let observer: &mut dyn Observer = match &mut pictures {
-        Some(p) => p,
-        None => &mut (),
-    };
-    let result = run_episode(
-        &interp,
-        backend.robot(),
-        &options,
-        &name,
-        &mut console,
-        observer,
-    )
-    .map_err(|e| fail(&format!("writing the trace: {e}")))?;
+    let mut scoring = Scoring::default();
+    let mut timings = Timings::default();
+    let mut observers = Observers::new(vec![&mut scoring, &mut timings, &mut console]);
+    if let Some(p) = &mut pictures {
+        observers = observers.with(p);
+    }
+    let result = run_episode(&interp, backend.robot(), &options, &name, &mut observers)
+        .map_err(|e| fail(&format!("writing the trace: {e}")))?;
+    drop(observers);
     if let Some(p) = &pictures {
         if let Some(e) = &p.error {
             eprintln!("warning: pictures: {e}");
         }
-        if let Some((obs, scene)) = &result.last_observation {
+        if let Some(last) = &result.last_observation {
             let path = p.dir.join("final.png");
-            if let Err(e) = pile::framework::pictures::units(obs, scene).save(&path) {
+            if let Err(e) =
+                pile::framework::pictures::units(&last.observation, &last.scene).save(&path)
+            {
                 eprintln!("warning: {}: {e}", path.display());
             }
         }
@@ -275,7 +282,7 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         println!("{}", serde_json::to_string(s).expect("json"));
     } else {
         println!("\n{}", pile::framework::summary_table(s));
-        eprintln!("wall time per stage: {}", result.timings);
+        eprintln!("wall time per stage: {timings}");
     }
     if let Some(e) = &console.error
         && !(console.text && console.to_stderr)
@@ -283,77 +290,9 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         // The failure that ended the episode, also where scripts look for it.
         eprintln!("error: {e}");
     }
-    Ok(if s.end == "error" {
+    Ok(if s.end == EndReason::Error {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
     })
-}
-
-fn create_parent(path: &Path) -> io::Result<()> {
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir),
-        _ => Ok(()),
-    }
-}
-
-/// `pile serve-sim`: builds the scene, prints one `serve-sim: ready` line, serves until a limit.
-pub(super) fn serve_sim(args: &ServeArgs) -> ExitCode {
-    match try_serve_sim(args) {
-        Ok(code) | Err(code) => code,
-    }
-}
-
-fn try_serve_sim(args: &ServeArgs) -> Result<ExitCode, ExitCode> {
-    let names = match &args.robot_config {
-        Some(path) => Ros2Config::load(path).map_err(|e| fail(&e))?,
-        None => Ros2Config::serve_sim(),
-    };
-    let max_duration = match args.max_seconds {
-        Some(s) => Some(
-            std::time::Duration::try_from_secs_f64(s)
-                .ok()
-                .filter(|d| !d.is_zero())
-                .ok_or_else(|| fail(&format!("--max-seconds {s}: give a positive number")))?,
-        ),
-        None => None,
-    };
-    let scene = scene(&args.scene, args.seed, args.downscale)?;
-    let (name, seed) = (scene.name.clone(), scene.seed);
-    let sim = SimRobot::new(scene).map_err(|e| fail(&e))?;
-    let items = sim.items().len();
-    let k = sim.world().camera.intrinsics;
-    let options = ServeOptions {
-        names,
-        max_requests: args.max_requests,
-        max_duration,
-    };
-    let n = &options.names;
-    let listing = format!(
-        "{}, {}, {}; frames on {}",
-        n.capture_service
-            .as_deref()
-            .unwrap_or(pile::robot::ros2::CAPTURE_SERVICE),
-        n.push_action,
-        n.grasp_action,
-        n.color_topic
-    );
-    let server = SimServer::new(sim, options).map_err(|e| fail(&e))?;
-    println!(
-        "serve-sim: ready: scene {name} (seed {seed}, {items} items, {} x {}) on ROS domain {}: {listing}",
-        k.width,
-        k.height,
-        server.domain()
-    );
-    let _ = io::Write::flush(&mut io::stdout());
-    let report = server.run().map_err(|e| fail(&e))?;
-    let why = match report.stopped {
-        ServeStop::MaxRequests => "--max-requests",
-        ServeStop::MaxDuration => "--max-seconds",
-    };
-    println!(
-        "serve-sim: stopped after {} requests ({why})",
-        report.requests
-    );
-    Ok(ExitCode::SUCCESS)
 }

@@ -1,11 +1,11 @@
 //! `--set name=value`: param overrides, checked against the strategy's params.
 
-use crate::check::program::{Literal, Strategy};
-use crate::check::types::Type;
-use crate::check::{CheckError, did_you_mean};
+use super::program::{Literal, Strategy};
+use super::{CheckError, did_you_mean};
 use crate::diagnostic::{Diagnostics, Located};
 use crate::source::{Sources, Span};
 use crate::syntax;
+use crate::vocab::Type;
 
 /// The strategy's param values with every `name=value` override applied, or every problem
 /// with them. Each override is shown in diagnostics as a file named `--set`.
@@ -21,9 +21,9 @@ use crate::syntax;
 ///         test push(target)
 ///     }").unwrap();
 /// let strategy = program.strategy("s").unwrap();
-/// let values = pile::eval::parse_overrides(strategy, &["ratio=4".to_string()]).unwrap();
+/// let values = pile::check::parse_overrides(strategy, &["ratio=4".to_string()]).unwrap();
 /// assert_eq!(values, vec![pile::check::program::Literal::Number(4.0)]);
-/// assert!(pile::eval::parse_overrides(strategy, &["ration=4".to_string()]).is_err());
+/// assert!(pile::check::parse_overrides(strategy, &["ration=4".to_string()]).is_err());
 /// ```
 pub fn parse_overrides(
     strategy: &Strategy,
@@ -103,7 +103,7 @@ pub fn parse_overrides(
             }
         };
         let value_span = Span::new(file, eq + 1, text.len());
-        let Some((literal, ty)) = crate::check::literal(&expr) else {
+        let Some((literal, ty)) = super::literal(&expr) else {
             report(
                 CheckError::NotLiteral {
                     what: format!("the value of `{name}`"),
@@ -133,11 +133,8 @@ pub fn parse_overrides(
             };
             report(
                 CheckError::TypeMismatch {
-                    expected: format!(
-                        "{} (the type of param `{name}`)",
-                        crate::check::article(param.ty)
-                    ),
-                    found: crate::check::article(ty),
+                    expected: format!("{} (the type of param `{name}`)", super::article(param.ty)),
+                    found: super::article(ty),
                     span: value_span.into(),
                     help,
                 },

@@ -1,0 +1,72 @@
+//! The `pile` command line: one file per command, each with its clap `Args` and a
+//! `run(&Args) -> ExitCode`; what they share (diagnostics, exit codes, progress bars, files)
+//! is in [`output`].
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod builtins;
+mod check;
+mod compare;
+mod decide;
+mod demo;
+mod eval;
+mod output;
+mod perceive;
+mod render;
+mod run;
+mod serve_sim;
+mod train;
+
+/// Interactive singulation of objects from a pile: strategies, checks and runs.
+#[derive(Parser)]
+#[command(name = "pile", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check strategy files: one "ok" line per strategy, or every diagnostic.
+    Check(check::Args),
+    /// List every query, function, action, symbol and perception module.
+    Builtins(builtins::Args),
+    /// Build a scene's pile in the simulator and write rgb.png, depth.png and instances.png.
+    Render(render::Args),
+    /// Run a strategy on a simulated pile or a ROS 2 robot: the interaction loop, with its
+    /// trace and summary.
+    Run(run::Args),
+    /// Serve a simulated pile as a ROS 2 robot, for `pile run --robot ros2` in another process.
+    ServeSim(serve_sim::Args),
+    /// The adaptive strategy on scenes/demo.toml, with pictures in out/demo.
+    Demo(demo::Args),
+    /// The spatial units of one observation (PCD, PCL grabber xml, or TOML frame).
+    Perceive(perceive::Args),
+    /// The evidence of a motion between two observations of one camera.
+    Compare(compare::Args),
+    /// Fit the likelihood model from push sequences on simulated training piles (Fig. 7).
+    Train(train::Args),
+    /// Every strategy on every scene and seed: Table II, results files and figures.
+    Eval(eval::Args),
+    /// Evaluate one decision of a strategy on a context snapshot (JSON).
+    Decide(decide::Args),
+}
+
+/// Parses the command line and runs the command.
+pub fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Check(a) => check::run(&a),
+        Command::Builtins(a) => builtins::run(&a),
+        Command::Render(a) => render::run(&a),
+        Command::Run(a) => run::run(&a),
+        Command::ServeSim(a) => serve_sim::run(&a),
+        Command::Demo(a) => demo::run(&a),
+        Command::Perceive(a) => perceive::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::Train(a) => train::run(&a),
+        Command::Eval(a) => eval::run(&a),
+        Command::Decide(a) => decide::run(&a),
+    }
+}
