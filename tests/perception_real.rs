@@ -182,6 +182,7 @@ fn identity_fraction(a: &str, b: &str) -> Option<f64> {
         observation: &ob,
         eval_from_camera: nalgebra::Isometry3::identity(),
         mask: None,
+        occluders: None,
     };
     Some(match_fraction(
         &cloud,

@@ -4,30 +4,43 @@
 //! The after-cloud is an organized image, so the neighbourhood of a moved point is found by
 //! projecting it into the after image and scanning the pixel window that covers the ball
 //! of radius `radius` around it: exact, and with no tree to build per frame.
+//!
+//! With [`VisibilityParams::enabled`], an unmatched point the after camera cannot see
+//! (occluded by another unit, facing away, outside the image, on a pixel without depth)
+//! leaves the denominator (see [`super::visibility`]).
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::observation::Observation;
 
 use super::cloud::Cloud;
+use super::visibility::{VisibilityParams, faces_camera};
 
 /// Parameters of the dense match.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DenseParams {
     /// Neighbourhood radius in metres.
     pub radius: f32,
+    /// The radius is at least this many after-image pixels at the moved point's depth, so
+    /// that the ball holds an after-point however coarse the camera (320 x 240 samples a
+    /// surface half as densely as 640 x 480); 0 = `radius` alone.
+    pub min_radius_px: f32,
     /// Largest Euclidean RGB distance of "similar colour" (0-441).
     pub color_tolerance: f32,
     /// The before-cloud is subsampled (deterministic stride) to at most this many points.
     pub max_points: usize,
+    /// Points the after view cannot see leave the denominator.
+    pub visibility: VisibilityParams,
 }
 
 impl Default for DenseParams {
     fn default() -> Self {
         DenseParams {
             radius: 0.006,
+            min_radius_px: 3.0,
             color_tolerance: 50.0,
             max_points: 3000,
+            visibility: VisibilityParams::default(),
         }
     }
 }
@@ -42,6 +55,25 @@ pub struct AfterView<'a> {
     pub eval_from_camera: Isometry3<f64>,
     /// Per pixel: part of the after target.
     pub mask: Option<&'a [bool]>,
+    /// Per pixel: part of something that can hide the target (another unit of the after
+    /// scene); `None`: any pixel outside `mask`.
+    pub occluders: Option<&'a [bool]>,
+}
+
+/// The outcome of one dense match.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseMatch {
+    /// Before-points evaluated.
+    pub points: usize,
+    /// Of them, matched by an after-point.
+    pub matched: usize,
+    /// Of them, visible from the after camera (matched ones included); `points` without
+    /// the visibility test.
+    pub visible: usize,
+    /// `matched / max(visible, min_visible * points)`; 0 for no points.
+    pub fraction: f64,
+    /// `matched / points`, the paper's fraction; 0 for no points.
+    pub plain_fraction: f64,
 }
 
 /// Every `step`-th point so that at most `max` remain.
@@ -51,35 +83,66 @@ pub fn subsample(cloud: &Cloud, max: usize) -> Cloud {
     cloud.select(&idx)
 }
 
-/// Fraction of `before` (evaluation frame, already subsampled) matched under `transform`.
-/// 0 for an empty cloud.
+/// Fraction of `before` (evaluation frame, already subsampled) matched under `transform`,
+/// every point counted (the paper's fraction). 0 for an empty cloud.
 pub fn match_fraction(
     before: &Cloud,
     transform: &Isometry3<f64>,
     after: &AfterView<'_>,
     params: &DenseParams,
 ) -> f64 {
-    if before.is_empty() {
-        return 0.0;
+    let plain = DenseParams {
+        visibility: VisibilityParams {
+            enabled: false,
+            ..params.visibility.clone()
+        },
+        ..params.clone()
+    };
+    dense_match(before, None, transform, after, &plain).fraction
+}
+
+/// Dense match of `before` (evaluation frame, already subsampled) under `transform`.
+/// `normals` (evaluation frame, one per point, zero = unknown) enable the facing test of
+/// the visibility check; without them only occlusion, the image border and missing depth
+/// hide a point.
+pub fn dense_match(
+    before: &Cloud,
+    normals: Option<&[Vector3<f32>]>,
+    transform: &Isometry3<f64>,
+    after: &AfterView<'_>,
+    params: &DenseParams,
+) -> DenseMatch {
+    let n = before.len();
+    let mut out = DenseMatch {
+        points: n,
+        matched: 0,
+        visible: 0,
+        fraction: 0.0,
+        plain_fraction: 0.0,
+    };
+    if n == 0 {
+        return out;
     }
+    let vis = &params.visibility;
     let obs = after.observation;
     let k = obs.intrinsics;
     let (w, h) = (k.width as i64, k.height as i64);
     let to_camera = (after.eval_from_camera.inverse() * transform).cast::<f32>();
-    let r2 = params.radius * params.radius;
+    let fx = k.fx as f32;
     let c2 = params.color_tolerance * params.color_tolerance;
-    let mut matched = 0usize;
-    for (p, color) in before.points.iter().zip(&before.colors) {
+    let (mut matched, mut hidden) = (0usize, 0usize);
+    for (j, (p, color)) in before.points.iter().zip(&before.colors).enumerate() {
         let q: Point3<f32> = to_camera * p;
         if q.z <= 0.0 {
+            hidden += 1;
             continue;
         }
-        let u = k.fx as f32 * q.x / q.z + k.cx as f32;
+        let u = fx * q.x / q.z + k.cx as f32;
         let v = k.fy as f32 * q.y / q.z + k.cy as f32;
+        let radius = params.radius.max(params.min_radius_px * q.z / fx);
+        let r2 = radius * radius;
         // Half-size of the window covering the ball's projection (+1 for rounding).
-        let half = ((params.radius * k.fx as f32 / (q.z - params.radius).max(1e-3)).ceil() as i64
-            + 1)
-        .min(12);
+        let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
         let (uc, vc) = (u.round() as i64, v.round() as i64);
         let mut hit = false;
         'window: for y in (vc - half).max(0)..=(vc + half).min(h - 1) {
@@ -101,9 +164,29 @@ pub fn match_fraction(
                 }
             }
         }
-        matched += usize::from(hit);
+        if hit {
+            matched += 1;
+        } else if vis.enabled {
+            let normal = normals.map_or_else(Vector3::zeros, |v| to_camera.rotation * v[j]);
+            let inside = uc >= 0 && vc >= 0 && uc < w && vc < h;
+            let seen = inside && faces_camera(&q, &normal, vis) && {
+                let i = (vc * w + uc) as usize;
+                let z = obs.depth[i];
+                let other = match after.occluders {
+                    Some(o) => o[i],
+                    None => !after.mask.is_some_and(|m| m[i]),
+                };
+                z.is_finite() && z > 0.0 && !(other && z < q.z - vis.occlusion_margin)
+            };
+            hidden += usize::from(!seen);
+        }
     }
-    matched as f64 / before.len() as f64
+    out.matched = matched;
+    out.visible = if vis.enabled { n - hidden } else { n };
+    let floor = (vis.min_visible.clamp(0.0, 1.0) * n as f64).ceil() as usize;
+    out.fraction = matched as f64 / out.visible.max(floor).max(1) as f64;
+    out.plain_fraction = matched as f64 / n as f64;
+    out
 }
 
 fn color_distance2(a: &[u8; 3], b: &[u8; 3]) -> f32 {

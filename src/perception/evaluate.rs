@@ -6,13 +6,14 @@ use nalgebra::{Isometry3, Point3};
 use crate::observation::Observation;
 
 use super::cloud::{Cloud, check_observation};
-use super::dense::{AfterView, DenseParams, match_fraction, subsample};
+use super::dense::{AfterView, DenseParams, dense_match, subsample};
 use super::error::PerceptionError;
 use super::features::{FeatureParams, track};
 use super::matching::{MatchParams, Topology, match_target};
 use super::rigid::{RigidParams, cascaded_ransac};
 use super::shape::{ShapeParams, shape_candidates};
 use super::units::{SceneState, UnitId};
+use super::visibility::camera_normals;
 
 /// One observation and its segmentation.
 #[derive(Debug, Clone, Copy)]
@@ -42,6 +43,28 @@ pub enum Module {
     Shape,
 }
 
+/// Where a candidate motion came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Source {
+    /// Sparse correspondences and cascaded RANSAC.
+    Sparse,
+    /// Shape-based alignment.
+    Shape,
+}
+
+/// When [`Module::Sparse`] also evaluates the shape-based candidates; the best of both is
+/// kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeFallback {
+    /// Sparse candidates only (the paper).
+    Never,
+    /// When the sparse module finds no candidate (textureless and tiny items).
+    WhenNone,
+    /// When the sparse module finds none or its best match fraction is below this.
+    Below(f64),
+}
+
 /// Parameters of [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluateParams {
@@ -59,6 +82,8 @@ pub struct EvaluateParams {
     pub dense: DenseParams,
     /// A target with fewer points gives no evidence.
     pub min_target_points: usize,
+    /// When the sparse module adds the shape module's candidates.
+    pub shape_fallback: ShapeFallback,
 }
 
 impl Default for EvaluateParams {
@@ -71,6 +96,7 @@ impl Default for EvaluateParams {
             shape: ShapeParams::default(),
             dense: DenseParams::default(),
             min_target_points: 20,
+            shape_fallback: ShapeFallback::WhenNone,
         }
     }
 }
@@ -82,8 +108,15 @@ pub struct Candidate {
     pub transform: Isometry3<f64>,
     /// Supporting sparse correspondences (0 for shape-based candidates).
     pub inliers: usize,
-    /// Dense colour-aware match fraction in [0, 1].
+    /// Dense colour-aware match fraction in [0, 1], over the points the after view can see
+    /// when [`super::visibility::VisibilityParams::enabled`].
     pub match_fraction: f64,
+    /// The paper's fraction: matched over every evaluated before-point.
+    pub plain_fraction: f64,
+    /// Evaluated before-points the after view can see under this motion.
+    pub visible: usize,
+    /// Which module proposed it.
+    pub source: Source,
 }
 
 /// The evidence of one action on its target.
@@ -103,6 +136,8 @@ pub struct Evidence {
     pub tracked_motion_px: Option<f64>,
     /// Mean image motion of the target's points under the best transform, pixels.
     pub image_motion_px: Option<f64>,
+    /// Before-points the dense match evaluated (after subsampling).
+    pub dense_points: usize,
 }
 
 impl Evidence {
@@ -123,6 +158,14 @@ impl Evidence {
         Some(self.best()?.transform.rotation.angle().to_degrees())
     }
 
+    /// How many candidates came from `source`.
+    pub fn candidates_from(&self, source: Source) -> usize {
+        self.candidates
+            .iter()
+            .filter(|c| c.source == source)
+            .count()
+    }
+
     /// No evidence: the topology alone.
     pub fn none(topology: Topology) -> Evidence {
         Evidence {
@@ -133,6 +176,7 @@ impl Evidence {
             features: (0, 0),
             tracked_motion_px: None,
             image_motion_px: None,
+            dense_points: 0,
         }
     }
 }
@@ -158,7 +202,7 @@ pub fn evaluate(
     }
     let (bo, ao) = (before.observation, after.observation);
     // Evaluation frame, target cloud, target pixels and after mask.
-    let (topology, eval_from_before, eval_from_after, cloud, mask) = match target {
+    let (topology, eval_from_before, eval_from_after, cloud, mask, occluders) = match target {
         Target::All => {
             let c = Cloud::from_observation(bo);
             (
@@ -166,6 +210,7 @@ pub fn evaluate(
                 Isometry3::identity(),
                 Isometry3::identity(),
                 c,
+                None,
                 None,
             )
         }
@@ -192,7 +237,14 @@ pub fn evaluate(
                     m[px as usize] = true;
                 }
             }
-            (topo, eb, ea, unit.cloud.clone(), Some(m))
+            // Another unit can hide the target; the table cannot (a point under it is wrong).
+            let o: Vec<bool> = after
+                .scene
+                .labels
+                .iter()
+                .map(|&l| l != u32::MAX && l != a.0)
+                .collect();
+            (topo, eb, ea, unit.cloud.clone(), Some(m), Some(o))
         }
     };
     let mut ev = Evidence::none(topology);
@@ -204,8 +256,23 @@ pub fn evaluate(
         observation: ao,
         eval_from_camera: eval_from_after,
         mask: mask.as_deref(),
+        occluders: occluders.as_deref(),
     };
-    let transforms: Vec<(Isometry3<f64>, usize)> = match params.module {
+    let shape = |ev: &Evidence| -> Vec<(Isometry3<f64>, usize, Source)> {
+        let after_cloud = match target {
+            Target::All => Cloud::from_observation(ao),
+            Target::Unit(_) => after
+                .scene
+                .unit(ev.topology.after_unit().unwrap_or(UnitId(u32::MAX)))
+                .map(|u| Cloud::from_pixels(ao, &u.cloud.pixels, &eval_from_after))
+                .unwrap_or_default(),
+        };
+        shape_candidates(&cloud, &after_cloud, &params.shape)
+            .into_iter()
+            .map(|t| (t, 0, Source::Shape))
+            .collect()
+    };
+    let transforms: Vec<(Isometry3<f64>, usize, Source)> = match params.module {
         Module::Sparse => {
             let t = track(bo, ao, &cloud.pixels, mask.as_deref(), &params.features)?;
             ev.features = (t.corners, t.correspondences.len());
@@ -220,40 +287,54 @@ pub fn evaluate(
                 .collect();
             cascaded_ransac(&corr, &params.rigid)
                 .into_iter()
-                .map(|c| (c.transform, c.inliers))
+                .map(|c| (c.transform, c.inliers, Source::Sparse))
                 .collect()
         }
-        Module::Shape => {
-            let after_cloud = match target {
-                Target::All => Cloud::from_observation(ao),
-                Target::Unit(_) => after
-                    .scene
-                    .unit(ev.topology.after_unit().unwrap_or(UnitId(u32::MAX)))
-                    .map(|u| Cloud::from_pixels(ao, &u.cloud.pixels, &eval_from_after))
-                    .unwrap_or_default(),
-            };
-            shape_candidates(&cloud, &after_cloud, &params.shape)
-                .into_iter()
-                .map(|t| (t, 0))
-                .collect()
-        }
+        Module::Shape => shape(&ev),
     };
     let sample = subsample(&cloud, params.dense.max_points);
-    for (transform, inliers) in transforms {
-        let f = match_fraction(&sample, &transform, &view, &params.dense);
-        ev.candidates.push(Candidate {
-            transform,
-            inliers,
-            match_fraction: f,
-        });
-    }
-    ev.best = (0..ev.candidates.len()).max_by(|&a, &b| {
-        let (ca, cb) = (&ev.candidates[a], &ev.candidates[b]);
-        // Ties go to the earlier (better supported) candidate.
-        ca.match_fraction
-            .total_cmp(&cb.match_fraction)
-            .then(b.cmp(&a))
+    ev.dense_points = sample.len();
+    // Normals of the before view, evaluation frame, for the facing test.
+    let normals = params.dense.visibility.enabled.then(|| {
+        let r = eval_from_before.rotation.cast::<f32>();
+        camera_normals(bo, &sample.pixels, &params.dense.visibility)
+            .into_iter()
+            .map(|n| r * n)
+            .collect::<Vec<_>>()
     });
+    let run = |ev: &mut Evidence, transforms: Vec<(Isometry3<f64>, usize, Source)>| {
+        for (transform, inliers, source) in transforms {
+            let m = dense_match(
+                &sample,
+                normals.as_deref(),
+                &transform,
+                &view,
+                &params.dense,
+            );
+            ev.candidates.push(Candidate {
+                transform,
+                inliers,
+                match_fraction: m.fraction,
+                plain_fraction: m.plain_fraction,
+                visible: m.visible,
+                source,
+            });
+        }
+        ev.best = best_of(&ev.candidates);
+    };
+    run(&mut ev, transforms);
+    if params.module == Module::Sparse {
+        let best = ev.best().map(|b| b.match_fraction);
+        let more = match params.shape_fallback {
+            ShapeFallback::Never => false,
+            ShapeFallback::WhenNone => best.is_none(),
+            ShapeFallback::Below(f) => best.is_none_or(|b| b < f),
+        };
+        if more {
+            let extra = shape(&ev);
+            run(&mut ev, extra);
+        }
+    }
     ev.image_motion_px = ev.best().and_then(|b| {
         image_motion(
             &sample,
@@ -265,6 +346,17 @@ pub fn evaluate(
         )
     });
     Ok(ev)
+}
+
+/// Index of the candidate with the highest match fraction; ties go to the earlier (better
+/// supported, or sparse before shape) candidate.
+fn best_of(candidates: &[Candidate]) -> Option<usize> {
+    (0..candidates.len()).max_by(|&a, &b| {
+        candidates[a]
+            .match_fraction
+            .total_cmp(&candidates[b].match_fraction)
+            .then(b.cmp(&a))
+    })
 }
 
 /// Mean pixel displacement of `points` (evaluation frame) between where the before camera

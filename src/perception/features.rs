@@ -33,6 +33,25 @@ pub struct FeatureParams {
     pub levels: i32,
     /// A track is kept when tracking back lands within this many pixels of its start.
     pub max_round_trip_px: f32,
+    /// `min_distance` and `window` are for an image this many pixels wide and scale with the
+    /// observation's width (the same scene texture then yields the same corners at 320 x 240
+    /// as at 640 x 480); 0 = pixels as given.
+    pub reference_width: u32,
+}
+
+impl FeatureParams {
+    /// The parameters for an image `width` pixels wide (see `reference_width`).
+    pub fn for_width(&self, width: u32) -> FeatureParams {
+        if self.reference_width == 0 || width == self.reference_width {
+            return self.clone();
+        }
+        let s = f64::from(width) / f64::from(self.reference_width);
+        FeatureParams {
+            min_distance: (self.min_distance * s).max(1.0),
+            window: ((f64::from(self.window) * s).round() as i32).max(5),
+            ..self.clone()
+        }
+    }
 }
 
 impl Default for FeatureParams {
@@ -46,6 +65,7 @@ impl Default for FeatureParams {
             window: 21,
             levels: 3,
             max_round_trip_px: 1.0,
+            reference_width: 640,
         }
     }
 }
@@ -82,6 +102,7 @@ pub fn track(
     p: &FeatureParams,
 ) -> Result<Tracks, PerceptionError> {
     let k = before.intrinsics;
+    let p = &p.for_width(k.width);
     let (w, h) = (k.width as usize, k.height as usize);
     let mut inside = vec![0u8; w * h];
     for &px in pixels {

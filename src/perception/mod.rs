@@ -4,8 +4,9 @@
 //! * [`segment()`]: back-projection, table plane (RANSAC or known), workspace crop,
 //!   Euclidean clustering into [`SpatialUnit`]s of a [`SceneState`].
 //! * [`evaluate()`]: unit matching and topology, sparse Harris + Lucas-Kanade
-//!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction,
-//!   the shape-based alternative, and the likelihood ratio of a single item.
+//!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction
+//!   over the points the after view can see, the shape-based alternative (alone, or when
+//!   the sparse module finds nothing), and the likelihood ratio of a single item.
 //!
 //! One push of the framework loop (paper Fig. 3):
 //!
@@ -54,10 +55,13 @@ pub mod segment;
 pub mod shape;
 pub mod synth;
 pub mod units;
+pub mod visibility;
 
 pub use cloud::Cloud;
 pub use error::PerceptionError;
-pub use evaluate::{Candidate, EvaluateParams, Evidence, Module, Target, View, evaluate};
+pub use evaluate::{
+    Candidate, EvaluateParams, Evidence, Module, ShapeFallback, Source, Target, View, evaluate,
+};
 pub use io::load_observation;
 pub use likelihood::{Accumulated, LikelihoodModel, MotionClass};
 pub use matching::Topology;
