@@ -138,6 +138,9 @@ pub struct Evidence {
     pub image_motion_px: Option<f64>,
     /// Before-points the dense match evaluated (after subsampling).
     pub dense_points: usize,
+    /// Camera resolution `[width, height]` of the pair (selects the likelihood model fitted
+    /// at it, see [`super::LikelihoodModel::for_resolution`]); `None` without evaluation.
+    pub resolution: Option<[u32; 2]>,
 }
 
 impl Evidence {
@@ -177,6 +180,7 @@ impl Evidence {
             tracked_motion_px: None,
             image_motion_px: None,
             dense_points: 0,
+            resolution: None,
         }
     }
 }
@@ -248,6 +252,7 @@ pub fn evaluate(
         }
     };
     let mut ev = Evidence::none(topology);
+    ev.resolution = Some([kb.width, kb.height]);
     ev.centroid = cloud.centroid();
     if cloud.len() < params.min_target_points.max(3) {
         return Ok(ev);

@@ -2,6 +2,12 @@
 //! transform's dense match fraction for single- and multiple-item targets; one push gives
 //! P(fraction | single) / P(fraction | multiple), and the ratios multiply over the pushes on
 //! one target.
+//!
+//! A model may say which camera resolution it was fitted at (`resolution = [640, 480]`) and
+//! carry models fitted at other resolutions (`[[at_resolution]]` tables, each a complete
+//! model with its own `resolution`): [`LikelihoodModel::assess`] judges evidence with the
+//! model of the evidence's resolution, or the top-level one when none matches. Files without
+//! either key read as before.
 
 use std::path::Path;
 
@@ -39,6 +45,10 @@ pub struct LikelihoodModel {
     pub ratio_min: f64,
     /// See `ratio_min`.
     pub ratio_max: f64,
+    /// The camera resolution `[width, height]` the model was fitted at; `None`: unknown, used
+    /// for any resolution without a model of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<[u32; 2]>,
     /// Histograms for small motions.
     pub small: ClassHistograms,
     /// Histograms for large motions.
@@ -46,6 +56,10 @@ pub struct LikelihoodModel {
     /// How the model was made, when `pile train` made it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub training: Option<TrainingRecord>,
+    /// Models fitted at other camera resolutions, each with its `resolution` set and none
+    /// of its own; see [`LikelihoodModel::for_resolution`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub at_resolution: Vec<LikelihoodModel>,
 }
 
 /// What `pile train` records in the model file about its own run.
@@ -133,7 +147,41 @@ impl LikelihoodModel {
         if !(self.ratio_min > 0.0 && self.ratio_min <= 1.0 && self.ratio_max >= 1.0) {
             return bad("need 0 < ratio_min <= 1 <= ratio_max");
         }
+        let mut seen = vec![self.resolution];
+        for m in &self.at_resolution {
+            if m.resolution.is_none() || seen.contains(&m.resolution) {
+                return bad("every [[at_resolution]] model needs its own, distinct resolution");
+            }
+            if !m.at_resolution.is_empty() {
+                return bad("an [[at_resolution]] model cannot nest further models");
+            }
+            seen.push(m.resolution);
+            m.validate()?;
+        }
         Ok(())
+    }
+
+    /// The model for evidence from a `[width, height]` camera: the `[[at_resolution]]` model
+    /// fitted at it, else this one.
+    pub fn for_resolution(&self, resolution: [u32; 2]) -> &LikelihoodModel {
+        self.at_resolution
+            .iter()
+            .find(|m| m.resolution == Some(resolution))
+            .unwrap_or(self)
+    }
+
+    /// Adds (or replaces) the model fitted at `other.resolution`, which must be set and
+    /// differ from this model's own.
+    pub fn with_resolution_model(
+        mut self,
+        mut other: LikelihoodModel,
+    ) -> Result<LikelihoodModel, PerceptionError> {
+        other.at_resolution.clear();
+        self.at_resolution
+            .retain(|m| m.resolution != other.resolution);
+        self.at_resolution.push(other);
+        self.validate()?;
+        Ok(self)
     }
 
     /// Motion class of a centroid translation.
@@ -166,9 +214,10 @@ impl LikelihoodModel {
         if matches!(ev.topology, Topology::Unmoved { .. }) {
             return None;
         }
+        let m = ev.resolution.map_or(self, |r| self.for_resolution(r));
         let t = ev.translation()?;
         let f = ev.best()?.match_fraction;
-        Some((self.class_of(t), self.ratio_of(t, f)))
+        Some((m.class_of(t), m.ratio_of(t, f)))
     }
 
     /// Fits histograms of `bins` equal bins from labelled pushes with add-`smoothing`
@@ -221,6 +270,8 @@ impl LikelihoodModel {
                 multiple: hist(false, false),
             },
             training: None,
+            resolution: None,
+            at_resolution: Vec::new(),
         };
         m.validate()?;
         Ok(m)
@@ -360,6 +411,60 @@ mod tests {
             5.0,
             "large motions keep their evidence"
         );
+    }
+
+    #[test]
+    fn evidence_is_judged_by_the_model_of_its_resolution() {
+        let full = LikelihoodModel {
+            resolution: Some([640, 480]),
+            ..LikelihoodModel::fit(&pushes(), 0.01, 10, 1.0, (0.1, 5.0)).unwrap()
+        };
+        // The same pushes with every match 0.1 lower, as a coarser camera might see them.
+        let lower: Vec<TrainingPush> = pushes()
+            .into_iter()
+            .map(|p| TrainingPush {
+                match_fraction: p.match_fraction - 0.1,
+                ..p
+            })
+            .collect();
+        let half = LikelihoodModel {
+            resolution: Some([320, 240]),
+            ..LikelihoodModel::fit(&lower, 0.01, 10, 1.0, (0.1, 5.0)).unwrap()
+        };
+        let both = full.clone().with_resolution_model(half.clone()).unwrap();
+        assert_eq!(both.for_resolution([320, 240]), &half);
+        assert_eq!(both.for_resolution([640, 480]), &both);
+        assert_eq!(
+            both.for_resolution([160, 120]),
+            &both,
+            "none of its own: the top level"
+        );
+        let text = both.to_toml();
+        assert!(text.contains("[[at_resolution]]"), "{text}");
+        assert_eq!(LikelihoodModel::from_toml(&text).unwrap(), both);
+        let mut ev = Evidence::none(Topology::Matched {
+            after: crate::perception::UnitId(0),
+        });
+        ev.centroid = Some(nalgebra::Point3::origin());
+        ev.candidates.push(crate::perception::Candidate {
+            transform: nalgebra::Isometry3::translation(0.03, 0.0, 0.0),
+            inliers: 10,
+            match_fraction: 0.86,
+            plain_fraction: 0.86,
+            visible: 100,
+            source: crate::perception::Source::Sparse,
+        });
+        ev.best = Some(0);
+        ev.resolution = Some([320, 240]);
+        assert_eq!(both.assess(&ev).unwrap().1, half.ratio_of(0.03, 0.86));
+        assert!(half.ratio_of(0.03, 0.86) > 2.0 * full.ratio_of(0.03, 0.86));
+        ev.resolution = Some([640, 480]);
+        assert_eq!(both.assess(&ev).unwrap().1, full.ratio_of(0.03, 0.86));
+        // A second model of the same resolution replaces the first; one of the top level's
+        // own resolution is refused.
+        let again = both.clone().with_resolution_model(half.clone()).unwrap();
+        assert_eq!(again.at_resolution.len(), 1);
+        assert!(both.with_resolution_model(full).is_err());
     }
 
     #[test]
