@@ -2,14 +2,16 @@
 //! judged by the simulator's ground truth: a pushed single item matches its moved self; two
 //! items that shift against each other match worse and give a ratio below 1; a split is a
 //! topology change that ground truth confirms; a textureless item still gets evidence from
-//! the shape-based module.
+//! the shape-based module, alone or when the sparse module finds nothing; the same pushes
+//! seen at 320 x 240 and at 640 x 480 give similar evidence.
 
 use pile::eval::{Direction, PushAction, UnitId as EvalUnitId};
 use pile::framework::state::{bounds, crop, footprint, heights, other_footprints};
+use pile::observation::Intrinsics;
 use pile::observation::Observation;
 use pile::perception::{
-    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
-    UnitId, View, evaluate, segment,
+    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, ShapeFallback,
+    Source, Target, Topology, UnitId, View, evaluate, segment,
 };
 use pile::planning::{Footprint, PushPlanner};
 use pile::robot::sim::SimRobot;
@@ -61,6 +63,56 @@ impl Bench {
 
     /// Pushes `target` as every strategy does (clearance rule, up to 4 cm) and evaluates it.
     fn push(&mut self, target: UnitId, module: Module) -> Option<(Evidence, SceneState)> {
+        let params = EvaluateParams {
+            module,
+            ..EvaluateParams::default()
+        };
+        self.push_with(target, &params)
+    }
+
+    /// [`Bench::push`] with the given evaluation parameters.
+    fn push_with(
+        &mut self,
+        target: UnitId,
+        params: &EvaluateParams,
+    ) -> Option<(Evidence, SceneState)> {
+        let (mut ev, before) = self.push_each(target, std::slice::from_ref(params))?;
+        Some((ev.remove(0), before))
+    }
+
+    /// One push evaluated with each of `params`.
+    fn push_each(
+        &mut self,
+        target: UnitId,
+        params: &[EvaluateParams],
+    ) -> Option<(Vec<Evidence>, SceneState)> {
+        self.push_only(target)?;
+        let (obs, units) = observe(&mut self.robot);
+        let ev = params
+            .iter()
+            .map(|p| {
+                evaluate(
+                    View {
+                        observation: &self.obs,
+                        scene: &self.units,
+                    },
+                    View {
+                        observation: &obs,
+                        scene: &units,
+                    },
+                    Target::Unit(target),
+                    p,
+                )
+                .unwrap()
+            })
+            .collect();
+        let before = std::mem::replace(&mut self.units, units);
+        self.obs = obs;
+        Some((ev, before))
+    }
+
+    /// Plans and makes the push, without observing.
+    fn push_only(&mut self, target: UnitId) -> Option<()> {
         let unit = self.units.unit(target).unwrap();
         let others = other_footprints(&self.units, target);
         let others: Vec<&Footprint> = others.iter().collect();
@@ -89,32 +141,16 @@ impl Bench {
                 height: plan.height,
             })
             .ok()?;
-        let (obs, units) = observe(&mut self.robot);
-        let params = EvaluateParams {
-            module,
-            ..EvaluateParams::default()
-        };
-        let ev = evaluate(
-            View {
-                observation: &self.obs,
-                scene: &self.units,
-            },
-            View {
-                observation: &obs,
-                scene: &units,
-            },
-            Target::Unit(target),
-            &params,
-        )
-        .unwrap();
-        let before = std::mem::replace(&mut self.units, units);
-        self.obs = obs;
-        Some((ev, before))
+        Some(())
     }
 }
 
 fn observe(robot: &mut SimRobot) -> (Observation, SceneState) {
     let obs = robot.observe().unwrap();
+    segmented(robot, obs)
+}
+
+fn segmented(robot: &SimRobot, obs: Observation) -> (Observation, SceneState) {
     let w = robot.workspace();
     let params = SegmentParams {
         workspace: Some(crop(&w)),
@@ -122,6 +158,15 @@ fn observe(robot: &mut SimRobot) -> (Observation, SceneState) {
     };
     let units = segment(&obs, &params).unwrap();
     (obs, units)
+}
+
+/// The current world seen by the same camera at 320 x 240 (its own noise frame).
+fn observe_half(robot: &mut SimRobot, frame: u64) -> (Observation, SceneState) {
+    let saved = robot.world().camera;
+    robot.world_mut().camera.intrinsics = Intrinsics::KINECT_V1.downscaled(2);
+    let (obs, _) = pile::robot::sim::camera::render(robot.world(), 1_000_000 + frame);
+    robot.world_mut().camera = saved;
+    segmented(robot, obs)
 }
 
 #[test]
@@ -264,4 +309,119 @@ fn a_textureless_item_gets_evidence_from_the_shape_module() {
         best.match_fraction
     );
     assert!(shape.translation().unwrap() > 0.005, "it moved");
+}
+
+#[test]
+fn a_textureless_box_gets_shape_candidates_when_the_sparse_module_finds_none() {
+    let params = [ShapeFallback::Never, ShapeFallback::WhenNone].map(|f| EvaluateParams {
+        shape_fallback: f,
+        ..EvaluateParams::default()
+    });
+    let mut b = Bench::new("tests/scenes/green_box.toml", 7001);
+    let mut target = b.largest().expect("the item is a unit");
+    let mut fell_back = 0;
+    for _ in 0..6 {
+        let (ev, _) = b.push_each(target, &params).expect("a push");
+        let (paper, pile) = (&ev[0], &ev[1]);
+        let Topology::Matched { after } = pile.topology else {
+            panic!("{:?}", pile.topology);
+        };
+        target = after;
+        assert!(pile.best().is_some(), "no evidence on the plain box");
+        if paper.best().is_some() {
+            // The sparse module found a motion: the same evidence.
+            assert_eq!(paper.candidates, pile.candidates);
+            continue;
+        }
+        fell_back += 1;
+        eprintln!("sparse alone: features {:?}, no candidate", paper.features);
+        assert_eq!(pile.candidates_from(Source::Sparse), 0);
+        assert!(pile.candidates_from(Source::Shape) > 0);
+        let best = pile.best().unwrap();
+        assert_eq!(best.source, Source::Shape);
+        assert!(best.match_fraction > 0.9, "{best:?}");
+        assert!(pile.translation().unwrap() > 0.005, "it moved");
+    }
+    assert!(fell_back >= 1, "the sparse module always found a motion");
+}
+
+#[test]
+fn the_same_pushes_give_similar_evidence_at_320_x_240_and_640_x_480() {
+    let model = LikelihoodModel::shipped();
+    let (mut full, mut half) = (Vec::new(), Vec::new());
+    for (scene, seed) in [
+        ("scenes/train_single_1.toml", 1),
+        ("scenes/train_single_2.toml", 2),
+        ("scenes/train_single_3.toml", 3),
+    ] {
+        let mut b = Bench::new(scene, seed);
+        let mut target = b.largest().expect("the item is a unit");
+        let mut before_half = observe_half(&mut b.robot, 0);
+        for k in 1..=4 {
+            let Some(target_half) = nearest(&before_half.1, b.units.unit(target).unwrap()) else {
+                break;
+            };
+            let Some((ev, _)) = b.push(target, Module::Sparse) else {
+                break;
+            };
+            let after_half = observe_half(&mut b.robot, k);
+            let ev_half = evaluate(
+                View {
+                    observation: &before_half.0,
+                    scene: &before_half.1,
+                },
+                View {
+                    observation: &after_half.0,
+                    scene: &after_half.1,
+                },
+                Target::Unit(target_half),
+                &EvaluateParams::default(),
+            )
+            .unwrap();
+            let Topology::Matched { after } = ev.topology else {
+                break;
+            };
+            assert!(
+                matches!(ev_half.topology, Topology::Matched { .. }),
+                "{scene}: {:?} at 320 x 240",
+                ev_half.topology
+            );
+            let (f, h) = (ev.best().unwrap(), ev_half.best().expect("evidence at 320"));
+            assert_eq!(ev_half.resolution, Some([320, 240]));
+            let t = (ev.translation().unwrap(), ev_half.translation().unwrap());
+            assert!((t.0 - t.1).abs() < 0.01, "{scene}: motions {t:?}");
+            full.push(f.match_fraction);
+            half.push(h.match_fraction);
+            let (_, r) = model.assess(&ev_half).unwrap();
+            eprintln!(
+                "{scene} push {k}: 640 {:.3}, 320 {:.3} (ratio {r:.2})",
+                f.match_fraction, h.match_fraction
+            );
+            target = after;
+            before_half = after_half;
+        }
+    }
+    assert!(full.len() >= 8, "{} pushes", full.len());
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (m_full, m_half) = (median(&mut full), median(&mut half));
+    eprintln!("median match: 640 x 480 {m_full:.3}, 320 x 240 {m_half:.3}");
+    assert!(m_half > 0.97, "320 x 240: {half:?}");
+    assert!((m_full - m_half).abs() < 0.02, "{full:?} vs {half:?}");
+    // The shipped model, fitted at 640 x 480, favours single items at both.
+    let model_ratio = |f: f64| model.ratio_of(0.03, f);
+    assert!(model_ratio(m_half) > 1.0 && model_ratio(m_full) > 1.0);
+}
+
+/// The unit of `scene` nearest `unit`'s centroid (within 3 cm).
+fn nearest(scene: &SceneState, unit: &pile::perception::SpatialUnit) -> Option<UnitId> {
+    scene
+        .units
+        .iter()
+        .map(|u| ((u.centroid - unit.centroid).norm(), u.id))
+        .filter(|(d, _)| *d < 0.03)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, id)| id)
 }
