@@ -55,15 +55,21 @@ pub enum Source {
 
 /// When [`Module::Sparse`] also evaluates the shape-based candidates; the best of both is
 /// kept.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// The default is `WhenNone`: on the training piles, adding shape candidates below a match
+/// of 0.9 or 0.95 raised multi-item matches (median 0.81 to 0.87) and not single ones, at
+/// three times the cost (see `docs/evidence.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum ShapeFallback {
     /// Sparse candidates only (the paper).
     Never,
     /// When the sparse module finds no candidate (textureless and tiny items).
+    #[default]
     WhenNone,
     /// When the sparse module finds none or its best match fraction is below this.
     Below(f64),
 }
+
 
 /// Parameters of [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
@@ -82,7 +88,8 @@ pub struct EvaluateParams {
     pub dense: DenseParams,
     /// A target with fewer points gives no evidence.
     pub min_target_points: usize,
-    /// When the sparse module adds the shape module's candidates.
+    /// When the sparse module adds the shape module's candidates (never for an unmoved
+    /// target); default [`ShapeFallback::WhenNone`].
     pub shape_fallback: ShapeFallback,
 }
 
@@ -96,7 +103,7 @@ impl Default for EvaluateParams {
             shape: ShapeParams::default(),
             dense: DenseParams::default(),
             min_target_points: 20,
-            shape_fallback: ShapeFallback::WhenNone,
+            shape_fallback: ShapeFallback::default(),
         }
     }
 }
@@ -328,7 +335,10 @@ pub fn evaluate(
         ev.best = best_of(&ev.candidates);
     };
     run(&mut ev, transforms);
-    if params.module == Module::Sparse {
+    // An unmoved target is no evidence whatever the motion (see `LikelihoodModel::assess`):
+    // no shape candidates for it.
+    let moved = !matches!(ev.topology, Topology::Unmoved { .. });
+    if params.module == Module::Sparse && moved {
         let best = ev.best().map(|b| b.match_fraction);
         let more = match params.shape_fallback {
             ShapeFallback::Never => false,
