@@ -33,8 +33,10 @@ fn configs() -> Vec<(&'static str, EvaluateParams)> {
     paper.dense.min_radius_px = 0.0;
     paper.features.reference_width = 0;
     paper.shape_fallback = ShapeFallback::Never;
-    let mut visible = EvaluateParams::default();
-    visible.shape_fallback = ShapeFallback::Never;
+    let visible = EvaluateParams {
+        shape_fallback: ShapeFallback::Never,
+        ..EvaluateParams::default()
+    };
     let below = |f: f64| EvaluateParams {
         shape_fallback: ShapeFallback::Below(f),
         ..EvaluateParams::default()
