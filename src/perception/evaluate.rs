@@ -70,7 +70,6 @@ pub enum ShapeFallback {
     Below(f64),
 }
 
-
 /// Parameters of [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluateParams {
