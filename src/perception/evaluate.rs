@@ -305,8 +305,16 @@ pub fn evaluate(
     };
     let sample = subsample(&cloud, params.dense.max_points);
     ev.dense_points = sample.len();
+    // The whole observation as the unit (a camera or scene motion): nothing else can hide
+    // it, and two unrelated scenes must not "match" over what they happen to hide; the
+    // paper's fraction.
+    let mut dense_params = params.dense.clone();
+    if target == Target::All {
+        dense_params.visibility.enabled = false;
+    }
+    let dense_params = &dense_params;
     // Normals of the before view, evaluation frame, for the facing test.
-    let normals = params.dense.visibility.enabled.then(|| {
+    let normals = dense_params.visibility.enabled.then(|| {
         let r = eval_from_before.rotation.cast::<f32>();
         camera_normals(bo, &sample.pixels, &params.dense.visibility)
             .into_iter()
@@ -315,13 +323,7 @@ pub fn evaluate(
     });
     let run = |ev: &mut Evidence, transforms: Vec<(Isometry3<f64>, usize, Source)>| {
         for (transform, inliers, source) in transforms {
-            let m = dense_match(
-                &sample,
-                normals.as_deref(),
-                &transform,
-                &view,
-                &params.dense,
-            );
+            let m = dense_match(&sample, normals.as_deref(), &transform, &view, dense_params);
             ev.candidates.push(Candidate {
                 transform,
                 inliers,

@@ -3,6 +3,9 @@
 //! faces away from the after camera, falls outside the image or on a pixel without depth
 //! cannot be matched whatever the motion was, so it leaves the dense match's denominator.
 //!
+//! Only a target unit is judged so; `Target::All` (the whole observation) keeps the paper's
+//! fraction.
+//!
 //! Normals come from the before depth image (the cloud is organised): central differences
 //! over neighbours about [`VisibilityParams::normal_spacing`] metres apart, so the estimate
 //! does not depend on the camera resolution.
