@@ -9,8 +9,8 @@ mod common;
 use common::{Item, render, with_noise};
 use pile::observation::Observation;
 use pile::perception::{
-    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, Target, Topology,
-    UnitId, View, evaluate, segment,
+    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, ShapeFallback,
+    Target, Topology, UnitId, View, evaluate, segment,
 };
 
 fn scene(obs: &Observation) -> SceneState {
@@ -30,12 +30,16 @@ fn unit_at(s: &SceneState, x: f64, y: f64) -> UnitId {
 }
 
 fn push(before: &[Item], after: &[Item], at: (f64, f64), module: Module) -> Evidence {
-    let (ob, oa) = (with_noise(render(before), 1), with_noise(render(after), 2));
-    let (sb, sa) = (scene(&ob), scene(&oa));
     let params = EvaluateParams {
         module,
         ..EvaluateParams::default()
     };
+    push_with(before, after, at, &params)
+}
+
+fn push_with(before: &[Item], after: &[Item], at: (f64, f64), params: &EvaluateParams) -> Evidence {
+    let (ob, oa) = (with_noise(render(before), 1), with_noise(render(after), 2));
+    let (sb, sa) = (scene(&ob), scene(&oa));
     let ev = evaluate(
         View {
             observation: &ob,
@@ -46,7 +50,7 @@ fn push(before: &[Item], after: &[Item], at: (f64, f64), module: Module) -> Evid
             scene: &sa,
         },
         Target::Unit(unit_at(&sb, at.0, at.1)),
-        &params,
+        params,
     )
     .unwrap();
     eprintln!(
@@ -171,12 +175,24 @@ fn a_textureless_item_gets_evidence_from_the_shape_module() {
     );
     let t = shape.translation().unwrap();
     assert!((t - 0.025).abs() < 0.01, "translation {t}");
-    // The sparse module finds next to nothing on a uniform item.
-    let sparse = push(&before, &after, (0.0, 0.2), Module::Sparse);
+    // The sparse module alone (the paper's) finds next to nothing on a uniform item.
+    let alone = EvaluateParams {
+        shape_fallback: ShapeFallback::Never,
+        ..EvaluateParams::default()
+    };
+    let sparse = push_with(&before, &after, (0.0, 0.2), &alone);
     let sparse_f = sparse.best().map_or(0.0, |b| b.match_fraction);
     assert!(
         best.match_fraction > sparse_f,
         "shape {} sparse {sparse_f}",
+        best.match_fraction
+    );
+    // By default the sparse module then takes the shape-based candidates too.
+    let both = push(&before, &after, (0.0, 0.2), Module::Sparse);
+    let f = both.best().expect("evidence").match_fraction;
+    assert!(
+        f >= best.match_fraction.min(0.9),
+        "{f} vs shape {}",
         best.match_fraction
     );
 }
