@@ -127,6 +127,13 @@ pub trait Observer {
         target: perception::UnitId,
         plan: &Planned,
     );
+
+    /// Every observation as it enters the loop, before `cycle` decides on it, at robot time
+    /// `time` (seconds). The default does nothing.
+    // Recording hook (issue 18, `McapRecorder`): called once per observation, see `cycles`.
+    fn observed(&mut self, cycle: u32, time: f64, observation: &Observation, scene: &SceneState) {
+        let _ = (cycle, time, observation, scene);
+    }
 }
 
 impl Observer for () {
@@ -299,6 +306,8 @@ impl Run<'_, '_> {
         observer: &mut dyn Observer,
     ) -> Result<&'static str, Failure> {
         let (obs, scene) = self.observe(robot)?;
+        // Recording hook (issue 18): every observation, as it enters the loop.
+        observer.observed(1, robot.elapsed(), &obs, &scene);
         self.current = Some((obs, scene));
         loop {
             let (obs, scene) = self.current.clone().expect("an observation");
@@ -431,6 +440,8 @@ impl Run<'_, '_> {
                     self.timings.act += t.elapsed();
                     self.history.pushes += 1;
                     let (after_obs, after_scene) = self.observe(robot)?;
+                    // Recording hook (issue 18).
+                    observer.observed(cycle + 1, robot.elapsed(), &after_obs, &after_scene);
                     self.after_push(
                         cycle,
                         (&obs, &scene),
@@ -504,6 +515,8 @@ impl Run<'_, '_> {
                         grasped_items,
                     }))?;
                     let (after_obs, after_scene) = self.observe(robot)?;
+                    // Recording hook (issue 18).
+                    observer.observed(cycle + 1, robot.elapsed(), &after_obs, &after_scene);
                     self.after_grasp(counted, (&obs, &scene), (&after_obs, &after_scene), target);
                     self.current = Some((after_obs, after_scene));
                 }
