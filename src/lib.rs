@@ -31,6 +31,7 @@ pub mod framework;
 pub mod observation;
 pub mod perception;
 pub mod planning;
+pub mod recording;
 pub mod robot;
 pub mod source;
 pub mod stdlib;

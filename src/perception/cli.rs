@@ -22,9 +22,19 @@ pub fn perceive(
     overlay_out: Option<&Path>,
 ) -> Result<String, PerceptionError> {
     let obs = load_observation(input)?;
-    let scene = segment(&obs, &SegmentParams::default())?;
+    perceive_observation(&obs, &input.display().to_string(), json, overlay_out)
+}
+
+/// [`perceive`] on an observation already read; `name` says where it came from.
+pub fn perceive_observation(
+    obs: &Observation,
+    name: &str,
+    json: bool,
+    overlay_out: Option<&Path>,
+) -> Result<String, PerceptionError> {
+    let scene = segment(obs, &SegmentParams::default())?;
     if let Some(out) = overlay_out {
-        write_overlay(&obs, &scene, out)?;
+        write_overlay(obs, &scene, out)?;
     }
     let units: Vec<Value> = scene
         .units
@@ -42,7 +52,7 @@ pub fn perceive(
     if json {
         return Ok(json!({ "units": units }).to_string());
     }
-    let mut s = format!("{}: {} spatial units\n", input.display(), scene.units.len());
+    let mut s = format!("{name}: {} spatial units\n", scene.units.len());
     for u in &scene.units {
         let c = u.centroid;
         let _ = writeln!(
@@ -81,11 +91,21 @@ pub fn compare(
     json: bool,
 ) -> Result<String, PerceptionError> {
     let (bo, ao) = (load_observation(before)?, load_observation(after)?);
+    compare_observations(&bo, &ao, target, json)
+}
+
+/// [`compare`] on observations already read.
+pub fn compare_observations(
+    bo: &Observation,
+    ao: &Observation,
+    target: Target,
+    json: bool,
+) -> Result<String, PerceptionError> {
     let params = SegmentParams::default();
     // `all` needs no table; a unit target does.
     let scenes = match target {
         Target::All => None,
-        Target::Unit(_) => Some((segment(&bo, &params)?, segment(&ao, &params)?)),
+        Target::Unit(_) => Some((segment(bo, &params)?, segment(ao, &params)?)),
     };
     let empty = SceneState {
         units: Vec::new(),
@@ -99,11 +119,11 @@ pub fn compare(
     let (bs, as_) = scenes.as_ref().map_or((&empty, &empty), |(b, a)| (b, a));
     let ev = evaluate(
         View {
-            observation: &bo,
+            observation: bo,
             scene: bs,
         },
         View {
-            observation: &ao,
+            observation: ao,
             scene: as_,
         },
         target,
