@@ -71,9 +71,10 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
     },
-    /// The spatial units of one observation (PCD, PCL grabber xml, or TOML frame).
+    /// The spatial units of one observation (PCD, PCL grabber xml, TOML frame, or a frame of
+    /// a rosbag2 MCAP recording).
     Perceive {
-        /// The observation file.
+        /// The observation file, or a recording (`.mcap`, or a rosbag2 directory).
         input: PathBuf,
         /// Print JSON.
         #[arg(long)]
@@ -81,13 +82,27 @@ enum Command {
         /// Write a picture with each unit coloured.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The frame of a recording, from 0.
+        #[arg(long, default_value_t = 0)]
+        frame: usize,
+        #[command(flatten)]
+        topics: TopicArgs,
     },
-    /// The evidence of a motion between two observations of one camera.
+    /// The evidence of a motion between two observations of one camera (two files, or two
+    /// frames of one recording).
     Compare {
-        /// The observation before.
+        /// The observation before, or a recording.
         before: PathBuf,
-        /// The observation after.
-        after: PathBuf,
+        /// The observation after (none for a recording).
+        after: Option<PathBuf>,
+        /// The frame before, of a recording.
+        #[arg(long = "before", id = "before_frame", value_name = "N")]
+        before_frame: Option<usize>,
+        /// The frame after, of a recording.
+        #[arg(long = "after", id = "after_frame", value_name = "M")]
+        after_frame: Option<usize>,
+        #[command(flatten)]
+        topics: TopicArgs,
         /// `all` (every valid point is one unit: scene or camera motion) or a unit id of BEFORE.
         #[arg(long, default_value = "all")]
         target: String,
@@ -116,6 +131,51 @@ enum Command {
         #[arg(long, default_value_t = Limits::default().steps)]
         max_steps: u64,
     },
+}
+
+/// The camera topics of a recording: the robot configuration's names, each overridable.
+#[derive(clap::Args)]
+struct TopicArgs {
+    /// Robot configuration (TOML) whose topic names the recording uses (default: the PR2's).
+    #[arg(long)]
+    robot_config: Option<PathBuf>,
+    /// Colour image topic.
+    #[arg(long)]
+    color_topic: Option<String>,
+    /// Depth image topic.
+    #[arg(long)]
+    depth_topic: Option<String>,
+    /// Camera info topic.
+    #[arg(long)]
+    camera_info_topic: Option<String>,
+    /// Camera pose topic (`geometry_msgs/msg/PoseStamped`; "" = none).
+    #[arg(long)]
+    camera_pose_topic: Option<String>,
+}
+
+impl TopicArgs {
+    fn options(&self) -> Result<pile::recording::ReadOptions, String> {
+        let config = match &self.robot_config {
+            Some(p) => pile::robot::ros2::Ros2Config::load(p).map_err(|e| e.to_string())?,
+            None => pile::robot::ros2::Ros2Config::pr2(),
+        };
+        let mut topics = pile::recording::Topics::from_config(&config);
+        let set = |name: &mut String, value: &Option<String>| {
+            if let Some(v) = value {
+                *name = v.clone();
+            }
+        };
+        set(&mut topics.color, &self.color_topic);
+        set(&mut topics.depth, &self.depth_topic);
+        set(&mut topics.camera_info, &self.camera_info_topic);
+        if let Some(p) = &self.camera_pose_topic {
+            topics.camera_pose = (!p.is_empty()).then(|| p.clone());
+        }
+        Ok(pile::recording::ReadOptions {
+            topics,
+            pair_tolerance: config.pair_tolerance.as_secs_f64(),
+        })
+    }
 }
 
 /// `pile run`'s arguments.
@@ -164,6 +224,10 @@ struct RunArgs {
     /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Record the episode as an MCAP file in the rosbag2 layout (images, camera info, pose,
+    /// trace, markers), for Foxglove, `ros2 bag` and `rosbags`.
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -185,19 +249,47 @@ fn main() -> ExitCode {
         Command::Train(args) => experiment_cmd::train(&args),
         Command::Eval(args) => experiment_cmd::eval(&args),
         Command::ServeSim(args) => run::serve_sim(&args),
-        Command::Perceive { input, json, out } => report(pile::perception::cli::perceive(
-            &input,
+        Command::Perceive {
+            input,
             json,
-            out.as_deref(),
-        )),
+            out,
+            frame,
+            topics,
+        } => {
+            if pile::recording::cli::is_recording(&input) {
+                match topics.options() {
+                    Ok(o) => report_recording(pile::recording::cli::perceive(
+                        &input,
+                        frame,
+                        &o,
+                        json,
+                        out.as_deref(),
+                    )),
+                    Err(e) => report::<String, _>(Err(e)),
+                }
+            } else {
+                report(pile::perception::cli::perceive(
+                    &input,
+                    json,
+                    out.as_deref(),
+                ))
+            }
+        }
         Command::Compare {
             before,
             after,
+            before_frame,
+            after_frame,
+            topics,
             target,
             json,
-        } => report(
-            pile::perception::cli::parse_target(&target)
-                .and_then(|t| pile::perception::cli::compare(&before, &after, t, json)),
+        } => compare(
+            &before,
+            after.as_deref(),
+            (before_frame, after_frame),
+            &topics,
+            &target,
+            json,
         ),
         Command::Demo { seed, out } => run::run(&RunArgs {
             file: PathBuf::from("strategies/adaptive.pile"),
@@ -214,6 +306,7 @@ fn main() -> ExitCode {
             max_cycles: 200,
             downscale: None,
             model: None,
+            record: None,
         }),
         Command::Render { scene, seed, out } => {
             match pile::robot::sim::render_command(&scene, seed, &out) {
@@ -240,10 +333,61 @@ fn main() -> ExitCode {
     }
 }
 
+/// `pile compare`: two observation files, or two frames of one recording.
+fn compare(
+    before: &Path,
+    after: Option<&Path>,
+    frames: (Option<usize>, Option<usize>),
+    topics: &TopicArgs,
+    target: &str,
+    json: bool,
+) -> ExitCode {
+    let target = match pile::perception::cli::parse_target(target) {
+        Ok(t) => t,
+        Err(e) => return report::<String, _>(Err(e)),
+    };
+    match (after, frames) {
+        (None, (Some(b), Some(a))) => match topics.options() {
+            Ok(o) => report_recording(pile::recording::cli::compare(
+                before,
+                (b, a),
+                target,
+                &o,
+                json,
+            )),
+            Err(e) => report::<String, _>(Err(e)),
+        },
+        (Some(after), (None, None)) => {
+            report(pile::perception::cli::compare(before, after, target, json))
+        }
+        _ => {
+            eprintln!(
+                "error: give two observation files, or one recording with --before N --after M"
+            );
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// [`report`] for recordings: the error with its help.
+fn report_recording(result: Result<String, pile::recording::RecordingError>) -> ExitCode {
+    match result {
+        Err(e) => {
+            eprintln!("error: {e}");
+            if let Some(help) = miette::Diagnostic::help(&e) {
+                eprintln!("help: {help}");
+            }
+            ExitCode::FAILURE
+        }
+        ok => report(ok),
+    }
+}
+
 /// Prints a command's output, or its error naming the file and the problem.
-fn report(result: Result<String, pile::perception::PerceptionError>) -> ExitCode {
+fn report<T: std::fmt::Display, E: std::fmt::Display>(result: Result<T, E>) -> ExitCode {
     match result {
         Ok(text) => {
+            let text = text.to_string();
             print!("{text}");
             if !text.ends_with('\n') {
                 println!();

@@ -1,6 +1,7 @@
 //! `pile run` and `pile demo`: a strategy on a simulated pile or a ROS 2 robot, end to end;
 //! `pile serve-sim`: the simulator served as a ROS 2 robot.
 
+use std::cell::RefCell;
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
@@ -12,6 +13,7 @@ use pile::framework::{
 };
 use pile::observation::Observation;
 use pile::perception::{self, SceneState};
+use pile::recording::{Compression, McapRecorder, RecordingStats, Topics};
 use pile::robot::Robot;
 use pile::robot::ros2::{Ros2Config, Ros2Robot, ServeOptions, ServeStop, SimServer};
 use pile::robot::sim::{Scene, SimRobot};
@@ -49,6 +51,9 @@ pub(super) struct ServeArgs {
     /// `serve-sim` preset, domain from ROS_DOMAIN_ID).
     #[arg(long)]
     robot_config: Option<PathBuf>,
+    /// Record every served frame as an MCAP file (rosbag2 layout).
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
 }
 
 /// The robot of one run.
@@ -124,20 +129,25 @@ fn backend(args: &RunArgs) -> Result<(Backend, u64, String), ExitCode> {
     }
 }
 
-/// Prints the readable trace, or a progress bar with `--quiet`, and keeps the JSON lines.
-struct Console {
+/// Prints the readable trace, or a progress bar with `--quiet`, and keeps the JSON lines
+/// (and the recording's trace channel with `--record`).
+struct Console<'r> {
     text: bool,
     to_stderr: bool,
     bar: Option<indicatif::ProgressBar>,
     jsonl: Option<JsonLines<BufWriter<File>>>,
+    recorder: Option<&'r RefCell<McapRecorder>>,
     /// The message of the error that ended the episode.
     error: Option<String>,
 }
 
-impl TraceSink for Console {
+impl TraceSink for Console<'_> {
     fn record(&mut self, event: &Event) -> io::Result<()> {
         if let Some(j) = &mut self.jsonl {
             j.record(event)?;
+        }
+        if let Some(r) = self.recorder {
+            r.borrow_mut().record(event)?;
         }
         if let Event::Error { message, .. } = event {
             self.error = Some(message.trim_end().to_string());
@@ -187,6 +197,64 @@ impl Observer for Pictures {
     }
 }
 
+/// The observers of `pile run`: pictures (`--images`) and the recording (`--record`).
+struct Watchers<'r> {
+    pictures: Option<Pictures>,
+    recorder: Option<&'r RefCell<McapRecorder>>,
+}
+
+impl Observer for Watchers<'_> {
+    fn decided(
+        &mut self,
+        cycle: u32,
+        obs: &Observation,
+        scene: &SceneState,
+        target: perception::UnitId,
+        plan: &Planned,
+    ) {
+        if let Some(p) = &mut self.pictures {
+            p.decided(cycle, obs, scene, target, plan);
+        }
+        if let Some(r) = self.recorder {
+            r.borrow_mut().decided(cycle, obs, scene, target, plan);
+        }
+    }
+
+    fn observed(&mut self, cycle: u32, time: f64, obs: &Observation, scene: &SceneState) {
+        if let Some(r) = self.recorder {
+            r.borrow_mut().observed(cycle, time, obs, scene);
+        }
+    }
+}
+
+/// The recording of `--record PATH` under the camera topics of `config` (else the PR2's).
+fn recorder(path: &Path, config: Option<&Path>) -> Result<McapRecorder, ExitCode> {
+    let topics = match config {
+        Some(c) => Topics::from_config(&Ros2Config::load(c).map_err(|e| fail(&e))?),
+        None => Topics::default(),
+    };
+    McapRecorder::create(path, &topics, Compression::default()).map_err(|e| fail(&e))
+}
+
+/// Closes the recording and prints its size and its write cost per cycle (per frame without
+/// `cycles`).
+fn finish_recording(recorder: McapRecorder, cycles: Option<u32>) -> Result<(), ExitCode> {
+    let stats: RecordingStats = recorder.finish().map_err(|e| fail(&e))?;
+    let (per, what) = match cycles {
+        Some(c) => (f64::from(c.max(1)), "cycle"),
+        None => (stats.frames.max(1) as f64, "frame"),
+    };
+    eprintln!(
+        "recording: {} ({:.1} MB, {} messages, {} frames; writing took {:.1} ms per {what})",
+        stats.path.display(),
+        stats.bytes as f64 / 1e6,
+        stats.messages,
+        stats.frames,
+        stats.write_time.as_secs_f64() * 1e3 / per
+    );
+    Ok(())
+}
+
 pub(super) fn run(args: &RunArgs) -> ExitCode {
     match try_run(args) {
         Ok(code) => code,
@@ -223,14 +291,19 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         );
         bar
     });
+    let recording = match &args.record {
+        Some(path) => Some(RefCell::new(recorder(path, args.robot_config.as_deref())?)),
+        None => None,
+    };
     let mut console = Console {
         text: !args.quiet,
         to_stderr: args.json,
         bar,
         jsonl,
+        recorder: recording.as_ref(),
         error: None,
     };
-    let mut pictures = match &args.images {
+    let pictures = match &args.images {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
             Some(Pictures {
@@ -240,9 +313,9 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         }
         None => None,
     };
-    let observer: &mut dyn Observer = match &mut pictures {
-        Some(p) => p,
-        None => &mut (),
+    let mut watchers = Watchers {
+        pictures,
+        recorder: recording.as_ref(),
     };
     let result = run_episode(
         &interp,
@@ -250,10 +323,10 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         &options,
         &name,
         &mut console,
-        observer,
+        &mut watchers,
     )
     .map_err(|e| fail(&format!("writing the trace: {e}")))?;
-    if let Some(p) = &pictures {
+    if let Some(p) = &watchers.pictures {
         if let Some(e) = &p.error {
             eprintln!("warning: pictures: {e}");
         }
@@ -282,6 +355,10 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     {
         // The failure that ended the episode, also where scripts look for it.
         eprintln!("error: {e}");
+    }
+    drop((console, watchers));
+    if let Some(r) = recording {
+        finish_recording(r.into_inner(), Some(s.cycles))?;
     }
     Ok(if s.end == "error" {
         ExitCode::FAILURE
@@ -338,6 +415,17 @@ fn try_serve_sim(args: &ServeArgs) -> Result<ExitCode, ExitCode> {
         n.grasp_action,
         n.color_topic
     );
+    let mut recording = match &args.record {
+        Some(path) => Some(
+            McapRecorder::create(
+                path,
+                &Topics::from_config(&options.names),
+                Compression::default(),
+            )
+            .map_err(|e| fail(&e))?,
+        ),
+        None => None,
+    };
     let server = SimServer::new(sim, options).map_err(|e| fail(&e))?;
     println!(
         "serve-sim: ready: scene {name} (seed {seed}, {items} items, {} x {}) on ROS domain {}: {listing}",
@@ -346,7 +434,15 @@ fn try_serve_sim(args: &ServeArgs) -> Result<ExitCode, ExitCode> {
         server.domain()
     );
     let _ = io::Write::flush(&mut io::stdout());
-    let report = server.run().map_err(|e| fail(&e))?;
+    let report = match &mut recording {
+        Some(r) => server.run_observed(&mut |t, obs| r.observation(t, obs, None)),
+        None => server.run(),
+    };
+    if let Some(r) = recording {
+        // Finished even when serving failed: the frames so far are kept.
+        finish_recording(r, None)?;
+    }
+    let report = report.map_err(|e| fail(&e))?;
     let why = match report.stopped {
         ServeStop::MaxRequests => "--max-requests",
         ServeStop::MaxDuration => "--max-seconds",

@@ -180,11 +180,23 @@ impl SimServer {
     }
 
     /// Serves requests one at a time until a limit of the options.
-    pub fn run(mut self) -> Result<ServeReport, Ros2Error> {
-        self.serve()
+    pub fn run(self) -> Result<ServeReport, Ros2Error> {
+        self.run_observed(&mut |_, _| {})
     }
 
-    fn serve(&mut self) -> Result<ServeReport, Ros2Error> {
+    /// [`SimServer::run`], calling `on_frame` with the robot time (the frame's stamp) and
+    /// the observation of every frame it publishes (`pile serve-sim --record`).
+    pub fn run_observed(
+        mut self,
+        on_frame: &mut dyn FnMut(f64, &crate::observation::Observation),
+    ) -> Result<ServeReport, Ros2Error> {
+        self.serve(on_frame)
+    }
+
+    fn serve(
+        &mut self,
+        on_frame: &mut dyn FnMut(f64, &crate::observation::Observation),
+    ) -> Result<ServeReport, Ros2Error> {
         let SimServer {
             sim,
             options,
@@ -233,6 +245,7 @@ impl SimServer {
                             stamp = Time::from_seconds(l.seconds() + 1e-6);
                         }
                         last_stamp = Some(stamp);
+                        on_frame(stamp.seconds(), &obs);
                         if let (Some(p), Some(cp)) = (&pose_pub, &obs.camera_pose) {
                             p.async_publish(PoseStamped {
                                 header: Header {
