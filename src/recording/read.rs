@@ -125,7 +125,6 @@ pub fn read_frames(
     let mut latest_info: Option<(usize, CameraInfo)> = None;
     let mut latest_pose: Option<(usize, PoseStamped)> = None;
     let mut pending: Vec<Pending> = Vec::new();
-    let mut messages = 0u64;
     let bad = |topic: &str, index: usize, problem: String| RecordingError::BadMessage {
         path: path.to_path_buf(),
         topic: topic.to_string(),
@@ -133,9 +132,8 @@ pub fn read_frames(
         problem,
     };
     let tol = options.pair_tolerance;
-    for message in mcap::io::MessageReader::new(BufReader::new(file)) {
-        let message = message.map_err(|e| stream_error(path, e, messages))?;
-        messages += 1;
+    for (messages, message) in mcap::io::MessageReader::new(BufReader::new(file)).enumerate() {
+        let message = message.map_err(|e| stream_error(path, e, messages as u64))?;
         let topic = message.channel.topic.as_str();
         let schema = message
             .channel
