@@ -29,6 +29,7 @@
 //! | `msgs.rs` | `ros2msg` schema texts, the CDR structs ROS 2 messages need, CDR encoding |
 //! | `write.rs` | `McapRecorder`: channels, messages, the rosbag2 metadata, statistics |
 //! | `markers.rs` | units, target, push and grasp as a `MarkerArray` |
+//! | `metadata.rs` | the QoS profiles and the rosbag2 `metadata.yaml` a recording carries |
 //! | `read.rs` | frames of a recording: colour, depth paired by stamp, camera info, pose |
 //! | `cli.rs` | `pile perceive` and `pile compare` on a recording |
 //! | `error.rs` | `RecordingError`: each names the file and the problem |
@@ -36,6 +37,7 @@
 pub mod cli;
 mod error;
 pub mod markers;
+mod metadata;
 pub mod msgs;
 mod read;
 mod write;

@@ -15,6 +15,7 @@ use serde::Serialize;
 
 use super::error::RecordingError;
 use super::markers;
+use super::metadata::{self, QOS};
 use super::msgs::{
     self, CAMERA_INFO, Header, IMAGE, MARKER_ARRAY, POSE_STAMPED, PoseStamped, STRING, StdString,
     TF_MESSAGE, TfMessage, Time, Transform, TransformStamped,
@@ -107,9 +108,6 @@ fn nanos(seconds: f64) -> u64 {
         0
     }
 }
-
-/// `offered_qos_profiles` of every channel: reliable, volatile, keep last 10, no deadline.
-const QOS: &str = "- history: keep_last\n  depth: 10\n  reliability: reliable\n  durability: volatile\n  deadline:\n    sec: 9223372036\n    nsec: 854775807\n  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n  liveliness: automatic\n  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n  avoid_ros_namespace_conventions: false\n";
 
 impl McapRecorder {
     /// Creates `path` (and its directory) and writes the header, schemas and channels.
@@ -359,45 +357,20 @@ impl McapRecorder {
         })
     }
 
-    /// The YAML of rosbag2's `metadata.yaml` (version 9) for this one file.
+    /// The YAML of rosbag2's `metadata.yaml` for this one file.
     fn bag_metadata(&self, messages: u64) -> String {
         let start = self.first.unwrap_or(0);
-        let duration = self.clock - start;
         let file = self
             .path
             .file_name()
             .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
-        let mut y = String::from("rosbag2_bagfile_information:\n  version: 9\n");
-        y += "  storage_identifier: mcap\n";
-        y += &format!("  duration:\n    nanoseconds: {duration}\n");
-        y += &format!("  starting_time:\n    nanoseconds_since_epoch: {start}\n");
-        y += &format!("  message_count: {messages}\n  topics_with_message_count:\n");
-        for c in &self.channels {
-            y += &format!(
-                "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: cdr\n        offered_qos_profiles:\n",
-                yaml_string(&c.topic),
-                c.type_name
-            );
-            for line in QOS.lines() {
-                y += &format!("          {line}\n");
-            }
-            y += "        type_description_hash: \"\"\n";
-            y += &format!("      message_count: {}\n", c.count);
-        }
-        y += "  compression_format: \"\"\n  compression_mode: \"\"\n";
-        y += &format!("  relative_file_paths:\n    - {}\n", yaml_string(&file));
-        y += &format!(
-            "  files:\n    - path: {}\n      starting_time:\n        nanoseconds_since_epoch: {start}\n      duration:\n        nanoseconds: {duration}\n      message_count: {messages}\n",
-            yaml_string(&file)
-        );
-        y += &format!("  custom_data: ~\n  ros_distro: {ROS_DISTRO}\n");
-        y
+        let topics: Vec<(&str, &str, u64)> = self
+            .channels
+            .iter()
+            .map(|c| (c.topic.as_str(), c.type_name, c.count))
+            .collect();
+        metadata::bag_metadata(&file, start, self.clock - start, messages, &topics)
     }
-}
-
-/// A YAML double-quoted scalar.
-fn yaml_string(s: &str) -> String {
-    serde_json::to_string(s).expect("strings serialise")
 }
 
 impl TraceSink for McapRecorder {
