@@ -14,6 +14,7 @@ mod demo;
 mod eval;
 mod output;
 mod perceive;
+mod record;
 mod render;
 mod run;
 mod serve_sim;

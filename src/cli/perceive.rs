@@ -1,15 +1,16 @@
-//! `pile perceive INPUT`: the spatial units of one observation (PCD, PCL grabber xml, or
-//! TOML frame).
+//! `pile perceive INPUT`: the spatial units of one observation (PCD, PCL grabber xml, TOML
+//! frame, or a frame of a rosbag2 MCAP recording).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::output::print_or_fail;
+use super::output::{fail, print_or_fail};
+use super::record::{self, TopicArgs};
 
 /// `pile perceive`'s arguments.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The observation file.
+    /// The observation file, or a recording (`.mcap`, or a rosbag2 directory).
     input: PathBuf,
     /// Print JSON.
     #[arg(long)]
@@ -17,12 +18,29 @@ pub struct Args {
     /// Write a picture with each unit coloured.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// The frame of a recording, from 0.
+    #[arg(long, default_value_t = 0)]
+    frame: usize,
+    #[command(flatten)]
+    topics: TopicArgs,
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    print_or_fail(pile::perception::cli::perceive(
-        &args.input,
-        args.json,
-        args.out.as_deref(),
-    ))
+    if !pile::recording::cli::is_recording(&args.input) {
+        return print_or_fail(pile::perception::cli::perceive(
+            &args.input,
+            args.json,
+            args.out.as_deref(),
+        ));
+    }
+    match args.topics.options() {
+        Ok(o) => record::print_or_fail(pile::recording::cli::perceive(
+            &args.input,
+            args.frame,
+            &o,
+            args.json,
+            args.out.as_deref(),
+        )),
+        Err(e) => fail(&e),
+    }
 }

@@ -18,6 +18,7 @@ use pile::robot::sim::{Scene, SimRobot};
 use pile::vocab::{EndReason, UnitId};
 
 use super::output::{create_parent, downscale, exit, fail, interpreter, load};
+use super::record;
 
 /// Which robot `pile run` drives.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -74,6 +75,10 @@ pub struct Args {
     /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Record the episode as an MCAP file in the rosbag2 layout (images, camera info, pose,
+    /// trace, markers), for Foxglove, `ros2 bag` and `rosbags`.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
 }
 
 /// The robot of one run.
@@ -249,11 +254,18 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         }
         None => None,
     };
+    let mut recording = match &args.record {
+        Some(path) => Some(record::recorder(path, args.robot_config.as_deref())?),
+        None => None,
+    };
     let mut scoring = Scoring::default();
     let mut timings = Timings::default();
     let mut observers = Observers::new(vec![&mut scoring, &mut timings, &mut console]);
     if let Some(p) = &mut pictures {
         observers = observers.with(p);
+    }
+    if let Some(r) = &mut recording {
+        observers = observers.with(r);
     }
     let result = run_episode(&interp, backend.robot(), &options, &name, &mut observers)
         .map_err(|e| fail(&format!("writing the trace: {e}")))?;
@@ -289,6 +301,9 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     {
         // The failure that ended the episode, also where scripts look for it.
         eprintln!("error: {e}");
+    }
+    if let Some(r) = recording {
+        record::finish(r, Some(s.cycles))?;
     }
     Ok(if s.end == EndReason::Error {
         ExitCode::FAILURE

@@ -8,7 +8,10 @@ use std::process::ExitCode;
 use pile::robot::ros2::{Ros2Config, ServeOptions, ServeStop, SimServer};
 use pile::robot::sim::SimRobot;
 
+use pile::recording::{Compression, McapRecorder, Topics};
+
 use super::output::{exit, fail};
+use super::record;
 use super::run::scene;
 
 /// `pile serve-sim`'s arguments.
@@ -33,6 +36,9 @@ pub struct Args {
     /// `serve-sim` preset, domain from ROS_DOMAIN_ID).
     #[arg(long)]
     robot_config: Option<PathBuf>,
+    /// Record every served frame as an MCAP file (rosbag2 layout).
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
 }
 
 /// Builds the scene, prints one `serve-sim: ready` line, serves until a limit.
@@ -74,6 +80,17 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         n.grasp_action,
         n.color_topic
     );
+    let mut recording = match &args.record {
+        Some(path) => Some(
+            McapRecorder::create(
+                path,
+                &Topics::from_config(&options.names),
+                Compression::default(),
+            )
+            .map_err(|e| fail(&e))?,
+        ),
+        None => None,
+    };
     let server = SimServer::new(sim, options).map_err(|e| fail(&e))?;
     println!(
         "serve-sim: ready: scene {name} (seed {seed}, {items} items, {} x {}) on ROS domain {}: {listing}",
@@ -82,7 +99,15 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         server.domain()
     );
     let _ = io::Write::flush(&mut io::stdout());
-    let report = server.run().map_err(|e| fail(&e))?;
+    let report = match &mut recording {
+        Some(r) => server.run_observed(&mut |t, obs| r.observation(t, obs, None)),
+        None => server.run(),
+    };
+    if let Some(r) = recording {
+        // Finished even when serving failed: the frames so far are kept.
+        record::finish(r, None)?;
+    }
+    let report = report.map_err(|e| fail(&e))?;
     let why = match report.stopped {
         ServeStop::MaxRequests => "--max-requests",
         ServeStop::MaxDuration => "--max-seconds",

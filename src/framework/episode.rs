@@ -192,7 +192,9 @@ impl Run<'_, '_> {
         observer: &mut dyn Observer,
     ) -> Result<Perceived, Failure> {
         self.state.observed();
-        Ok(cycle::observe(robot, &self.options.segment, observer)?)
+        let now = cycle::observe(robot, &self.options.segment, observer)?;
+        observer.observed(self.state.history.cycles + 1, robot.elapsed(), &now);
+        Ok(now)
     }
 
     fn cycles(
@@ -205,7 +207,6 @@ impl Run<'_, '_> {
         loop {
             let now = self.current.take().expect("an observation");
             let cycle = self.state.history.cycles + 1;
-            observer.observed(cycle, &now);
             let units = now.unit_rows();
             self.current = Some(now);
             record(

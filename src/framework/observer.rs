@@ -38,8 +38,10 @@ pub trait Observer {
         Ok(())
     }
 
-    /// The observation that starts `cycle`, segmented.
-    fn observed(&mut self, _cycle: u32, _view: &Perceived) {}
+    /// A new observation, segmented, made at robot time `time` (seconds): the one `cycle`
+    /// decides on. Called once per observation (not again when a cycle decides again on the
+    /// same one after a skip).
+    fn observed(&mut self, _cycle: u32, _time: f64, _view: &Perceived) {}
 
     /// The decision of `cycle` on `view`, planned, before the robot moves.
     fn decided(&mut self, _cycle: u32, _view: &Perceived, _target: UnitId, _plan: &Planned) {}
@@ -93,8 +95,10 @@ impl Observer for Observers<'_> {
         self.list.iter_mut().try_for_each(|o| o.event(event))
     }
 
-    fn observed(&mut self, cycle: u32, view: &Perceived) {
-        self.list.iter_mut().for_each(|o| o.observed(cycle, view));
+    fn observed(&mut self, cycle: u32, time: f64, view: &Perceived) {
+        self.list
+            .iter_mut()
+            .for_each(|o| o.observed(cycle, time, view));
     }
 
     fn decided(&mut self, cycle: u32, view: &Perceived, target: UnitId, plan: &Planned) {
