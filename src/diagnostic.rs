@@ -11,12 +11,18 @@ use miette::{Diagnostic, LabeledSpan, NamedSource, Severity, SourceCode};
 
 use crate::source::{FileId, Sources};
 
+/// Widest source line shown under a diagnostic. miette pads its snippets with format
+/// widths, which panic past 65,535 columns; longer lines are named, not shown.
+pub const MAX_SHOWN_LINE: usize = 4096;
+
 /// A diagnostic together with the source file its spans point into.
 pub struct Located {
     inner: Box<dyn Diagnostic + Send + Sync + 'static>,
     source: NamedSource<Arc<str>>,
     name: String,
     text: Arc<str>,
+    /// Set when a labelled line is too long to show: where the problem is, instead.
+    too_wide: Option<String>,
 }
 
 impl Located {
@@ -27,12 +33,50 @@ impl Located {
         file: FileId,
     ) -> Located {
         let file = sources.get(file);
-        Located {
+        let mut located = Located {
             inner: Box::new(error),
             source: file.named(),
             name: file.name.clone(),
             text: file.text.clone(),
+            too_wide: None,
+        };
+        if located.labels_too_wide() {
+            located.too_wide = Some(format!(
+                "at {}; the line is too long to show (over {MAX_SHOWN_LINE} bytes)",
+                located.location()
+            ));
         }
+        located
+    }
+
+    /// Whether a line under a label, or one line around it, is longer than
+    /// [`MAX_SHOWN_LINE`].
+    fn labels_too_wide(&self) -> bool {
+        let text = self.text.as_bytes();
+        let Some(labels) = self.inner.labels() else {
+            return false;
+        };
+        labels.into_iter().any(|l| {
+            let start = l.offset().min(text.len());
+            let end = (l.offset() + l.len()).min(text.len());
+            // From the start of the line before the label to the end of the line after it.
+            let mut from = text[..start].iter().rposition(|&b| b == b'\n').unwrap_or(0);
+            from = text[..from].iter().rposition(|&b| b == b'\n').unwrap_or(0);
+            let mut to = end
+                + text[end..]
+                    .iter()
+                    .position(|&b| b == b'\n')
+                    .unwrap_or(text.len() - end);
+            if to < text.len() {
+                to += 1 + text[to + 1..]
+                    .iter()
+                    .position(|&b| b == b'\n')
+                    .unwrap_or(text.len() - to - 1);
+            }
+            text[from..to]
+                .split(|&b| b == b'\n')
+                .any(|line| line.len() > MAX_SHOWN_LINE)
+        })
     }
 
     /// The wrapped diagnostic.
@@ -123,16 +167,26 @@ impl Diagnostic for Located {
         self.inner.severity()
     }
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        self.inner.help()
+        match (&self.too_wide, self.inner.help()) {
+            (None, help) => help,
+            (Some(wide), None) => Some(Box::new(wide)),
+            (Some(wide), Some(help)) => Some(Box::new(format!("{help}\n{wide}"))),
+        }
     }
     fn url<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
         self.inner.url()
     }
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        Some(&self.source)
+        match self.too_wide {
+            None => Some(&self.source),
+            Some(_) => None,
+        }
     }
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        self.inner.labels()
+        match self.too_wide {
+            None => self.inner.labels(),
+            Some(_) => None,
+        }
     }
 }
 

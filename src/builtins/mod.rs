@@ -343,6 +343,10 @@ pub struct OptionSpec {
     pub default: &'static str,
     /// What it does.
     pub doc: &'static str,
+    /// The values accepted, inclusive, in SI units: checked for a perception option's
+    /// literal or param, at check time and after `--set`; `None` for action options,
+    /// which the interpreter checks when it evaluates them.
+    pub range: Option<(f64, f64)>,
 }
 
 /// A robot action.
@@ -364,16 +368,16 @@ pub const ACTIONS: &[ActionSpec] = &[
         name: "push",
         kind: ActionKind::Push,
         options: &[
-            OptionSpec { name: "max", ty: Type::Length, default: "4cm", doc: "Longest push; the planned length is the boundary-to-centroid distance, capped here (paper: 1-4 cm motions)." },
-            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule) or random." },
-            OptionSpec { name: "height", ty: Type::Length, default: "2cm", doc: "Height of the closed gripper above the table while pushing." },
+            OptionSpec { name: "max", ty: Type::Length, default: "4cm", doc: "Longest push; the planned length is the boundary-to-centroid distance, capped here (paper: 1-4 cm motions).", range: None },
+            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule) or random.", range: None },
+            OptionSpec { name: "height", ty: Type::Length, default: "2cm", doc: "Height of the closed gripper above the table while pushing.", range: None },
         ],
         doc: "push(unit, max: length, direction: direction, height: length): the test action of Sec. IV, a straight-line push of the closed gripper through a footprint boundary point toward the centroid.",
     },
     ActionSpec {
         name: "grasp",
         kind: ActionKind::Grasp,
-        options: &[OptionSpec { name: "opening", ty: Type::Length, default: "9cm", doc: "Gripper opening before closing (PR2: about 9 cm)." }],
+        options: &[OptionSpec { name: "opening", ty: Type::Length, default: "9cm", doc: "Gripper opening before closing (PR2: about 9 cm).", range: None }],
         doc: "grasp(unit, opening: length): the complete action, a top-down parallel-jaw grasp at the centroid across the narrow axis, then placing in the arrangement area. An item is counted when the fingers do not close fully.",
     },
 ];
@@ -414,9 +418,9 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         name: "sparse",
         kind: PerceptionKind::Sparse,
         options: &[
-            OptionSpec { name: "transforms", ty: Type::Count, default: "5", doc: "Candidate rigid transforms from cascaded RANSAC." },
-            OptionSpec { name: "features", ty: Type::Count, default: "300", doc: "Most Harris corners tracked in the target's pixels." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "transforms", ty: Type::Count, default: "5", doc: "Candidate rigid transforms from cascaded RANSAC.", range: Some((1.0, 100.0)) },
+            OptionSpec { name: "features", ty: Type::Count, default: "300", doc: "Most Harris corners tracked in the target's pixels.", range: Some((1.0, 10_000.0)) },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match.", range: Some((0.0001, 0.1)) },
         ],
         doc: "The paper's module (Sec. V): sparse features tracked by optical flow, rigid transforms by RANSAC, scored by a dense colour-aware match fraction.",
     },
@@ -424,9 +428,9 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         name: "shape",
         kind: PerceptionKind::Shape,
         options: &[
-            OptionSpec { name: "rotations", ty: Type::Count, default: "20", doc: "Random rotations tried around the aligned pose." },
-            OptionSpec { name: "max_rotation", ty: Type::Angle, default: "10deg", doc: "Largest random rotation." },
-            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match." },
+            OptionSpec { name: "rotations", ty: Type::Count, default: "20", doc: "Random rotations tried around the aligned pose.", range: Some((1.0, 1000.0)) },
+            OptionSpec { name: "max_rotation", ty: Type::Angle, default: "10deg", doc: "Largest random rotation.", range: Some((std::f64::consts::PI / 1800.0, std::f64::consts::PI)) },
+            OptionSpec { name: "match_radius", ty: Type::Length, default: "6mm", doc: "Neighbourhood in which a moved point finds its match.", range: Some((0.0001, 0.1)) },
         ],
         doc: "Shape-based evidence for textureless items (Sec. VI-D): centroid and principal-axes alignment perturbed by small random rotations, scored densely.",
     },
@@ -437,6 +441,36 @@ pub const PERCEPTION: &[PerceptionSpec] = &[
         doc: "Segmentation only; no motion evidence (ratios stay 1).",
     },
 ];
+
+impl OptionSpec {
+    /// Why `value` (SI units) is not accepted, as "a whole number from 1 to 100", or `None`
+    /// when it is.
+    pub fn out_of_range(&self, value: f64) -> Option<String> {
+        let (low, high) = self.range?;
+        let whole = self.ty != Type::Count || value.fract() == 0.0;
+        if whole && value >= low && value <= high {
+            return None;
+        }
+        let show = |v: f64| match self.ty {
+            Type::Length => format!("{}mm", v * 1000.0),
+            Type::Angle => format!("{}deg", (v.to_degrees() * 1000.0).round() / 1000.0),
+            _ => format!("{v}"),
+        };
+        Some(match self.ty {
+            Type::Count => format!("a whole number from {} to {}", show(low), show(high)),
+            _ => format!("from {} to {}", show(low), show(high)),
+        })
+    }
+
+    /// `value` (SI units) as the option's type is written, for messages: `4mm`, `10deg`.
+    pub fn show(&self, value: f64) -> String {
+        match self.ty {
+            Type::Length => format!("{}mm", value * 1000.0),
+            Type::Angle => format!("{}deg", value.to_degrees()),
+            _ => format!("{value}"),
+        }
+    }
+}
 
 /// The perception module called `name`.
 pub fn perception(name: &str) -> Option<&'static PerceptionSpec> {

@@ -241,6 +241,21 @@ pub enum CheckError {
         span: SourceSpan,
     },
 
+    #[error("{what} nests {depth} levels deep when evaluated, over the limit of {limit}")]
+    #[diagnostic(
+        code(pile::check::too_deep),
+        help(
+            "calls of defs, uses of lets, `let`s in blocks and operators all nest; pile evaluates at most {limit} levels so that no decision can overflow its stack: flatten the chain"
+        )
+    )]
+    TooDeep {
+        what: String,
+        depth: usize,
+        limit: usize,
+        #[label("too deep")]
+        span: SourceSpan,
+    },
+
     #[error("{what} must be a literal")]
     #[diagnostic(code(pile::check::not_literal))]
     NotLiteral {
@@ -268,6 +283,18 @@ pub enum CheckError {
         name: String,
         #[label("unknown option")]
         span: SourceSpan,
+        #[help]
+        help: Option<String>,
+    },
+
+    #[error("{what} is {value}, out of range")]
+    #[diagnostic(code(pile::check::option_range))]
+    OptionRange {
+        what: String,
+        value: String,
+        #[label("must be {expected}")]
+        span: SourceSpan,
+        expected: String,
         #[help]
         help: Option<String>,
     },

@@ -1,5 +1,9 @@
 //! Checking expressions: name resolution, types, calls and their arguments.
 
+use std::collections::HashMap;
+use std::rc::Rc;
+
+use super::depth::MAX_EVAL_DEPTH;
 use super::help::{arithmetic_help, article, comparison_help, list, mismatch_help};
 use super::program::{Arith, Compare, Expr, ExprKind};
 use super::types::{Type, arithmetic};
@@ -15,6 +19,31 @@ pub(super) struct StrategyNames {
     pub params: Vec<(String, Type)>,
     /// Strategy-level lets: name, type, whether it reads `target`.
     pub lets: Vec<(String, Type, bool)>,
+    /// Where each name is in `params` or `lets`, so that a strategy of thousands of lets
+    /// checks in linear time.
+    index: HashMap<String, Named>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Named {
+    Param(usize),
+    Let(usize),
+}
+
+impl StrategyNames {
+    pub fn push_param(&mut self, name: &str, ty: Type) {
+        self.index
+            .entry(name.to_string())
+            .or_insert(Named::Param(self.params.len()));
+        self.params.push((name.to_string(), ty));
+    }
+
+    pub fn push_let(&mut self, name: &str, ty: Type, reads_target: bool) {
+        self.index
+            .entry(name.to_string())
+            .or_insert(Named::Let(self.lets.len()));
+        self.lets.push((name.to_string(), ty, reads_target));
+    }
 }
 
 /// What an expression being checked can see.
@@ -24,7 +53,7 @@ pub(super) struct Scope {
     locals: Vec<(String, usize, Type)>,
     next_slot: usize,
     max_slots: usize,
-    pub strategy: Option<StrategyNames>,
+    pub strategy: Option<Rc<StrategyNames>>,
     /// `Ok` where `target` is available, else the clause's name.
     pub target: Result<(), &'static str>,
     /// Whether `target` was read.
@@ -101,17 +130,31 @@ impl Checker {
         }
     }
 
+    /// Checks `e`, following no deeper than evaluation may nest (see [`super::depth`]).
     pub(super) fn expr(&mut self, s: &mut Scope, e: &ast::Expr) -> Expr {
+        if self.nesting >= MAX_EVAL_DEPTH {
+            self.error(
+                s.file,
+                CheckError::TooDeep {
+                    what: "this expression".into(),
+                    depth: self.nesting + 1,
+                    limit: MAX_EVAL_DEPTH,
+                    span: e.span.into(),
+                },
+            );
+            return mk(ExprKind::Bool(false), Type::Error, e.span);
+        }
+        self.nesting += 1;
+        let out = self.expr_node(s, e);
+        self.nesting -= 1;
+        out
+    }
+
+    fn expr_node(&mut self, s: &mut Scope, e: &ast::Expr) -> Expr {
         let span = e.span;
         match &e.kind {
-            ast::ExprKind::Number(v) => {
-                let ty = if v.fract() == 0.0 {
-                    Type::Count
-                } else {
-                    Type::Number
-                };
-                mk(ExprKind::Number(*v), ty, span)
-            }
+            ast::ExprKind::Count(v) => mk(ExprKind::Number(*v), Type::Count, span),
+            ast::ExprKind::Number(v) => mk(ExprKind::Number(*v), Type::Number, span),
             ast::ExprKind::Quantity(v, unit) => {
                 use ast::QuantityUnit::*;
                 let ty = match unit {
@@ -196,15 +239,18 @@ impl Checker {
             return mk(ExprKind::Local(*slot), *ty, span);
         }
         if let Some(names) = &s.strategy {
-            if let Some(i) = names.lets.iter().position(|(n, _, _)| n == name) {
-                let (_, ty, needs_target) = names.lets[i];
-                if needs_target {
-                    self.target_use(s, span, Some(name));
+            match names.index.get(name) {
+                Some(&Named::Let(i)) => {
+                    let (_, ty, needs_target) = names.lets[i];
+                    if needs_target {
+                        self.target_use(s, span, Some(name));
+                    }
+                    return mk(ExprKind::Let(i), ty, span);
                 }
-                return mk(ExprKind::Let(i), ty, span);
-            }
-            if let Some(i) = names.params.iter().position(|(n, _)| n == name) {
-                return mk(ExprKind::Param(i), names.params[i].1, span);
+                Some(&Named::Param(i)) => {
+                    return mk(ExprKind::Param(i), names.params[i].1, span);
+                }
+                None => {}
             }
         }
         if let Some(root) = builtins::ROOTS.iter().find(|r| r.name == name) {

@@ -5,6 +5,8 @@
 //! cycles among `def`s, and reports every error it finds at once.
 
 mod call;
+mod depth;
+pub use depth::MAX_EVAL_DEPTH;
 mod error;
 mod expr;
 mod help;
@@ -107,6 +109,10 @@ pub(crate) struct Checker {
     defs: Vec<Def>,
     functions: Vec<Option<Function>>,
     def_stack: Vec<FuncId>,
+    /// Evaluation depth of each checked `def` (see [`depth`]).
+    def_depth: Vec<usize>,
+    /// How deep [`Checker::expr`] is nested right now.
+    nesting: usize,
     errors: Vec<(FileId, CheckError)>,
 }
 
@@ -118,6 +124,8 @@ impl Checker {
             defs: Vec::new(),
             functions: Vec::new(),
             def_stack: Vec::new(),
+            def_depth: Vec::new(),
+            nesting: 0,
             errors: Vec::new(),
         }
     }
@@ -151,6 +159,7 @@ impl Checker {
                     state: DefState::Unchecked,
                 });
                 self.functions.push(None);
+                self.def_depth.push(0);
                 own.push((name.clone(), id));
             }
             self.modules.push(Module {
@@ -317,6 +326,13 @@ impl Checker {
             ret = declared_ty;
         }
         self.def_stack.pop();
+        self.def_depth[id.0] = self.within_depth(
+            file,
+            &body,
+            format!("`{}`", decl.name.node),
+            decl.name.span,
+            &[],
+        );
         self.functions[id.0] = Some(Function {
             name: decl.name.node.clone(),
             params: params.clone(),
@@ -329,6 +345,31 @@ impl Checker {
         });
         self.defs[id.0].state = DefState::Done(params.clone(), ret);
         Some((params, ret))
+    }
+
+    /// The evaluation depth of `e` (reading the strategy lets of depths `lets`), reported
+    /// at `span` as `what` when it passes [`depth::MAX_EVAL_DEPTH`].
+    fn within_depth(
+        &mut self,
+        file: FileId,
+        e: &program::Expr,
+        what: String,
+        span: Span,
+        lets: &[usize],
+    ) -> usize {
+        let d = depth::eval_depth(e, &self.def_depth, lets);
+        if d > depth::MAX_EVAL_DEPTH {
+            self.error(
+                file,
+                CheckError::TooDeep {
+                    what,
+                    depth: d,
+                    limit: depth::MAX_EVAL_DEPTH,
+                    span: span.into(),
+                },
+            );
+        }
+        d
     }
 
     fn type_name(&mut self, file: FileId, name: &ast::Ident) -> Type {

@@ -150,6 +150,35 @@ impl Checker {
                 );
                 continue;
             }
+            let (value_now, help) = match (literal_value, &resolved) {
+                (Some(Literal::Number(v)), _) => (Some(v), None),
+                (None, OptionValue::Param(i)) => match params[*i].default {
+                    Literal::Number(v) => (
+                        Some(v),
+                        Some(format!(
+                            "the default of param `{}`; `--set` is checked against the same range",
+                            params[*i].name
+                        )),
+                    ),
+                    Literal::Bool(_) => (None, None),
+                },
+                _ => (None, None),
+            };
+            if let Some(v) = value_now
+                && let Some(expected) = option.out_of_range(v)
+            {
+                self.error(
+                    file,
+                    CheckError::OptionRange {
+                        what: format!("option `{}`", option.name),
+                        value: option.show(v),
+                        span: value.span.into(),
+                        expected,
+                        help,
+                    },
+                );
+                continue;
+            }
             values[index].1 = resolved;
         }
         Some(Perception {

@@ -1,6 +1,7 @@
 //! Checking strategies: params, lets, perception, and the framework's clauses (Fig. 3).
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use super::expr::{Scope, StrategyNames};
 use super::program::{Body, Clause, ExprKind, Literal, Param, Perception, Strategy};
@@ -26,18 +27,13 @@ fn clause_name(kind: &ClauseKind) -> &'static str {
     }
 }
 
-/// A literal value and its type: `6.0`, `2`, `4cm`, `-1`, `true`.
+/// A literal value and its type: `6.0` (number), `2` (count), `4cm`, `-1` (number), `true`.
 pub fn literal(e: &ast::Expr) -> Option<(Literal, Type)> {
     use ast::ExprKind as K;
     match &e.kind {
-        K::Number(v) => Some((
-            Literal::Number(*v),
-            if v.fract() == 0.0 {
-                Type::Count
-            } else {
-                Type::Number
-            },
-        )),
+        // How the literal is written decides: `6` is a count, `6.0` a number.
+        K::Count(v) => Some((Literal::Number(*v), Type::Count)),
+        K::Number(v) => Some((Literal::Number(*v), Type::Number)),
         K::Quantity(v, u) => {
             use ast::QuantityUnit::*;
             let ty = match u {
@@ -89,7 +85,8 @@ impl Checker {
         module: usize,
         decl: &ast::StrategyDecl,
     ) -> Option<Strategy> {
-        let mut names = StrategyNames::default();
+        let mut names = Rc::new(StrategyNames::default());
+        let mut let_depths = Vec::new();
         let mut params = Vec::new();
         let mut lets = Vec::new();
         let mut first: HashMap<&'static str, Span> = HashMap::new();
@@ -148,7 +145,7 @@ impl Checker {
                         });
                         continue;
                     };
-                    names.params.push((name.node.clone(), ty));
+                    Rc::make_mut(&mut names).push_param(&name.node, ty);
                     params.push(Param {
                         name: name.node.clone(),
                         ty,
@@ -161,14 +158,14 @@ impl Checker {
                     scope.strategy = Some(names.clone());
                     let body = self.expr(&mut scope, value);
                     evidence.append(&mut scope.evidence);
+                    let (used_target, slots) = (scope.used_target, scope.slots());
+                    drop(scope);
                     if self.new_name(file, name, &mut defined) {
-                        names
-                            .lets
-                            .push((name.node.clone(), body.ty, scope.used_target));
-                        lets.push(Body {
-                            expr: body,
-                            slots: scope.slots(),
-                        });
+                        let what = format!("let `{}`", name.node);
+                        let depth = self.within_depth(file, &body, what, name.span, &let_depths);
+                        let_depths.push(depth);
+                        Rc::make_mut(&mut names).push_let(&name.node, body.ty, used_target);
+                        lets.push(Body { expr: body, slots });
                     }
                 }
                 _ => {}
@@ -199,6 +196,7 @@ impl Checker {
                 _ => None,
             };
             checker.expect(file, &body, ty, help);
+            checker.within_depth(file, &body, "this clause".into(), span, &let_depths);
             evidence.append(&mut scope.evidence);
             Clause {
                 body: Body {

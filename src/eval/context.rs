@@ -117,6 +117,20 @@ pub struct ContextSnapshot {
     pub last: LastSnapshot,
     /// Episode counts.
     pub history: HistorySnapshot,
+    /// Where each unit id is in `units`: a cache built on first use (leave it default).
+    #[serde(skip)]
+    pub index: UnitIndex,
+}
+
+/// A lookup of units by id, so that a decision over a context of many units is not
+/// quadratic. Not part of the data: it compares equal to any other.
+#[derive(Debug, Clone, Default)]
+pub struct UnitIndex(std::sync::OnceLock<std::collections::HashMap<u32, usize>>);
+
+impl PartialEq for UnitIndex {
+    fn eq(&self, _: &UnitIndex) -> bool {
+        true
+    }
 }
 
 impl LastSnapshot {
@@ -152,7 +166,18 @@ impl HistorySnapshot {
 
 impl ContextSnapshot {
     fn unit(&self, id: UnitId) -> Option<&UnitSnapshot> {
-        self.units.iter().find(|u| u.id == id.0)
+        let index = self.index.0.get_or_init(|| {
+            let mut index = std::collections::HashMap::with_capacity(self.units.len());
+            for (i, u) in self.units.iter().enumerate() {
+                index.entry(u.id).or_insert(i);
+            }
+            index
+        });
+        // `units` is public: after a change the index may be stale, so confirm.
+        match index.get(&id.0).and_then(|&i| self.units.get(i)) {
+            Some(u) if u.id == id.0 => Some(u),
+            _ => self.units.iter().find(|u| u.id == id.0),
+        }
     }
 }
 

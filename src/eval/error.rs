@@ -93,6 +93,17 @@ pub enum RuntimeErrorKind {
         span: SourceSpan,
     },
 
+    #[error("evaluation nested deeper than {limit} levels")]
+    #[diagnostic(
+        code(pile::run::depth_limit),
+        help("the checker rejects strategies this deep; this program was not checked by it")
+    )]
+    DepthLimit {
+        limit: usize,
+        #[label("nested too deep here")]
+        span: SourceSpan,
+    },
+
     #[error("there is no target to evaluate `{clause}` for")]
     #[diagnostic(code(pile::run::no_target))]
     NoTarget {

@@ -9,6 +9,7 @@ use super::error::{RuntimeError, RuntimeErrorKind};
 use super::interp::Interpreter;
 use super::value::{Action, Direction, GraspAction, PushAction, UnitId, Value};
 use crate::builtins::{ActionKind, Attr, FunctionKind, LastAttr, Symbol};
+use crate::check::MAX_EVAL_DEPTH;
 use crate::check::program::{Arith, Body, Compare, Expr, ExprKind, Literal};
 use crate::check::types::Type;
 
@@ -19,6 +20,9 @@ pub(super) struct Eval<'a, 'p> {
     pub(super) ctx: &'a dyn DecisionContext,
     pub(super) target: Option<UnitId>,
     pub(super) steps: Cell<u64>,
+    /// How deep `expr` is nested now; the checker keeps checked programs within
+    /// [`MAX_EVAL_DEPTH`], and this guard keeps any other program there too.
+    pub(super) depth: Cell<usize>,
 }
 
 impl Eval<'_, '_> {
@@ -29,6 +33,35 @@ impl Eval<'_, '_> {
     }
 
     fn expr(&self, e: &Expr, frame: &mut Vec<Value>) -> Result<Value> {
+        let depth = self.depth.get();
+        if depth >= MAX_EVAL_DEPTH {
+            return Err(RuntimeError::at(e.span, |span| {
+                RuntimeErrorKind::DepthLimit {
+                    limit: MAX_EVAL_DEPTH,
+                    span,
+                }
+            }));
+        }
+        self.depth.set(depth + 1);
+        let out = self.expr_node(e, frame);
+        self.depth.set(depth);
+        out
+    }
+
+    /// Counts `n` more steps against the limit.
+    fn charge(&self, n: u64, e: &Expr) -> Result<()> {
+        let steps = self.steps.get().saturating_add(n);
+        self.steps.set(steps);
+        let limit = self.interp.limits.steps;
+        if steps > limit {
+            return Err(RuntimeError::at(e.span, |span| {
+                RuntimeErrorKind::StepLimit { limit, span }
+            }));
+        }
+        Ok(())
+    }
+
+    fn expr_node(&self, e: &Expr, frame: &mut Vec<Value>) -> Result<Value> {
         let steps = self.steps.get() + 1;
         self.steps.set(steps);
         let limit = self.interp.limits.steps;
@@ -148,7 +181,13 @@ impl Eval<'_, '_> {
             })
         };
         match attr {
-            Attr::SceneUnits => Ok(Value::Units(self.ctx.units().into())),
+            Attr::SceneUnits => {
+                // Copying the units costs a step per unit, so that the step limit bounds
+                // the time a decision takes however large the scene.
+                let units = self.ctx.units();
+                self.charge(units.len() as u64, e)?;
+                Ok(Value::Units(units.into()))
+            }
             Attr::Last(a) => {
                 let v = self
                     .ctx

@@ -202,6 +202,7 @@ impl<'p> Interpreter<'p> {
             ctx,
             target,
             steps: Cell::new(0),
+            depth: Cell::new(0),
         };
         eval.body(&clause.body, Vec::new())
     }

@@ -1,6 +1,6 @@
 //! `--set name=value`: param overrides, checked against the strategy's params.
 
-use crate::check::program::{Literal, Strategy};
+use crate::check::program::{Literal, OptionValue, Strategy};
 use crate::check::types::Type;
 use crate::check::{CheckError, did_you_mean};
 use crate::diagnostic::{Diagnostics, Located};
@@ -146,6 +146,28 @@ pub fn parse_overrides(
             continue;
         }
         values[index] = literal;
+        // A param that feeds a perception option takes only the option's values.
+        let module = crate::builtins::PERCEPTION
+            .iter()
+            .find(|p| p.kind == strategy.perception.kind);
+        for (option, value) in &strategy.perception.options {
+            let spec = module.and_then(|m| m.options.iter().find(|o| o.name == *option));
+            if let (Some(spec), OptionValue::Param(i), Literal::Number(v)) = (spec, value, literal)
+                && *i == index
+                && let Some(expected) = spec.out_of_range(v)
+            {
+                report(
+                    CheckError::OptionRange {
+                        what: format!("`{name}` (perception option `{option}`)"),
+                        value: spec.show(v),
+                        span: value_span.into(),
+                        expected,
+                        help: None,
+                    },
+                    &sources,
+                );
+            }
+        }
     }
     if diagnostics.is_empty() {
         Ok(values)

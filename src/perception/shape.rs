@@ -75,10 +75,13 @@ pub fn shape_candidates(
             let Some(axis) = nalgebra::Unit::try_new(axis, 1e-6) else {
                 continue;
             };
-            out.push(with(UnitQuaternion::from_axis_angle(
-                &axis,
-                rng.random_range(-max..max),
-            )));
+            // The checker keeps `max_rotation` positive; a library caller may not.
+            let angle = if max > 0.0 && max.is_finite() {
+                rng.random_range(-max..max)
+            } else {
+                0.0
+            };
+            out.push(with(UnitQuaternion::from_axis_angle(&axis, angle)));
         }
     }
     out

@@ -162,8 +162,10 @@ pub struct Expr {
 /// Expression forms.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExprKind {
-    /// `6`, `0.5`
+    /// `0.5`, `6.0`: a number written with a decimal point.
     Number(f64),
+    /// `6`: a whole number written without a decimal point (a count).
+    Count(f64),
     /// `4cm`, `10deg`, `20cm2`: the value as written and its unit.
     Quantity(f64, QuantityUnit),
     /// `true`, `false`

@@ -7,7 +7,9 @@ use super::error::SyntaxError;
 /// Deepest nesting of brackets, blocks and prefix operators accepted.
 pub const MAX_DEPTH: usize = 64;
 
-/// Deepest expression tree accepted (operator chains count one level per operator).
+/// Deepest expression tree accepted (operator chains count one level per operator, a
+/// block one per `let`). Calls of defs and uses of strategy lets nest further; the checker
+/// bounds the whole ([`crate::check::MAX_EVAL_DEPTH`]).
 pub const MAX_TREE_DEPTH: usize = 256;
 
 /// Rejects input nested deeper than [`MAX_DEPTH`] before pest recurses into it: brackets,
@@ -19,7 +21,7 @@ pub(super) fn check_nesting(text: &str) -> Result<(), SyntaxError> {
         let mut width = c.len_utf8();
         match c {
             '#' => {
-                while chars.next_if(|&(_, c)| c != '\n').is_some() {}
+                while chars.next_if(|&(_, c)| c != '\n' && c != '\r').is_some() {}
                 continue;
             }
             '(' | '{' => {
@@ -69,6 +71,7 @@ pub(super) fn check_tree_depth(expr: &Expr) -> Result<(), SyntaxError> {
         }
         match &e.kind {
             ExprKind::Number(_)
+            | ExprKind::Count(_)
             | ExprKind::Quantity(..)
             | ExprKind::Bool(_)
             | ExprKind::Name(_) => {}
@@ -78,9 +81,11 @@ pub(super) fn check_tree_depth(expr: &Expr) -> Result<(), SyntaxError> {
             ExprKind::Call { args, .. } => stack.extend(args.iter().map(|a| (&a.value, d + 1))),
             ExprKind::Binary(_, l, r) => stack.extend([(&**l, d + 1), (&**r, d + 1)]),
             ExprKind::If(c, t, f) => stack.extend([(&**c, d + 1), (&**t, d + 1), (&**f, d + 1)]),
+            // Each `let` of a block nests what follows it (the checker binds it around
+            // the rest), so a block of n lets is n levels deep.
             ExprKind::Block(lets, value) => {
-                stack.extend(lets.iter().map(|(_, v)| (v, d + 1)));
-                stack.push((value, d + 1));
+                stack.extend(lets.iter().enumerate().map(|(i, (_, v))| (v, d + 1 + i)));
+                stack.push((value, d + 1 + lets.len()));
             }
         }
     }

@@ -323,7 +323,14 @@ impl Builder {
                 e.span = span;
                 return Ok(e);
             }
-            Rule::number => ExprKind::Number(self.number(pair.as_str(), span)?),
+            Rule::number => {
+                let value = self.number(pair.as_str(), span)?;
+                if pair.as_str().contains('.') {
+                    ExprKind::Number(value)
+                } else {
+                    ExprKind::Count(value)
+                }
+            }
             Rule::quantity => {
                 let text = pair.as_str();
                 let split = text
