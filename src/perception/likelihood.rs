@@ -21,6 +21,7 @@ pub enum MotionClass {
 
 /// Match-fraction histograms of one motion class, as probabilities per bin.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ClassHistograms {
     /// P(bin | single item).
     pub single: Vec<f64>,
@@ -30,6 +31,7 @@ pub struct ClassHistograms {
 
 /// A likelihood model, as stored in TOML (see `models/likelihood.toml`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LikelihoodModel {
     /// Centroid translation (metres) separating small from large motions.
     pub small_motion_max: f64,
@@ -50,6 +52,7 @@ pub struct LikelihoodModel {
 
 /// What `pile train` records in the model file about its own run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainingRecord {
     /// The command line that made the model.
     pub command: String,
@@ -120,6 +123,15 @@ impl LikelihoodModel {
         {
             return bad("edges must increase and have at least two entries");
         }
+        if self.edges[0] < 0.0 || self.edges[n - 1] > 1.0 {
+            return bad("edges are match fractions: they must lie in [0, 1]");
+        }
+        if n > 1001 {
+            return bad("edges: at most 1000 bins");
+        }
+        if !(self.small_motion_max.is_finite() && self.small_motion_max > 0.0) {
+            return bad("small_motion_max must be a positive number of metres");
+        }
         for (name, h) in [("small", &self.small), ("large", &self.large)] {
             for v in [&h.single, &h.multiple] {
                 if v.len() != n - 1 || v.iter().any(|&p| !p.is_finite() || p <= 0.0) {
@@ -132,6 +144,10 @@ impl LikelihoodModel {
         }
         if !(self.ratio_min > 0.0 && self.ratio_min <= 1.0 && self.ratio_max >= 1.0) {
             return bad("need 0 < ratio_min <= 1 <= ratio_max");
+        }
+        // A cumulative ratio of many pushes must stay a finite number in the trace.
+        if self.ratio_max.is_nan() || self.ratio_max > 1e6 {
+            return bad("ratio_max must be finite, at most 1e6");
         }
         Ok(())
     }
@@ -287,9 +303,10 @@ impl Default for Accumulated {
 }
 
 impl Accumulated {
-    /// Multiplies in one push's ratio.
+    /// Multiplies in one push's ratio. The product stays within `[1e-300, 1e300]` so that
+    /// it is a number in every trace (JSON has no infinity); far past any threshold.
     pub fn push(&mut self, ratio: f64) {
-        self.ratio *= ratio;
+        self.ratio = (self.ratio * ratio).clamp(1e-300, 1e300);
         self.pushes += 1;
     }
 

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use pcd_rs::{DynReader, Field};
+use pcd_rs::Field;
 
 use nalgebra::Point3;
 
@@ -43,27 +43,148 @@ pub fn load_pcd_cloud(path: &Path) -> Result<Cloud, PerceptionError> {
 
 type Raw = (u32, u32, Vec<[f32; 3]>, Vec<[u8; 3]>);
 
+/// Most points a PCD file may hold (a Kinect v1 frame has 307,200).
+pub const MAX_PCD_POINTS: u64 = 10_000_000;
+
+/// Largest PCD file read, in bytes.
+pub const MAX_PCD_BYTES: u64 = 1 << 30;
+
+/// Reads at most [`MAX_PCD_BYTES`] of a regular file, naming the file in every error.
+pub(crate) fn read_bounded(
+    path: &Path,
+    limit: u64,
+    what: &str,
+) -> Result<Vec<u8>, PerceptionError> {
+    use std::io::Read;
+    let io = |source| PerceptionError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(PerceptionError::bad_file(
+            path,
+            format!("not a regular file; a {what} must be one"),
+        ));
+    }
+    if meta.len() > limit {
+        return Err(PerceptionError::bad_file(
+            path,
+            format!(
+                "{} bytes, over the limit of {limit} bytes for a {what}",
+                meta.len()
+            ),
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(PerceptionError::bad_file(
+            path,
+            format!("over the limit of {limit} bytes for a {what}"),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// Checks the header against the data that follows it, before anything is allocated for
+/// the points: a header can claim any number of them.
+fn check_header(meta: &pcd_rs::PcdMeta, data: &[u8]) -> Result<(), String> {
+    let points = meta.num_points;
+    if meta.width.checked_mul(meta.height) != Some(points) {
+        return Err(format!(
+            "POINTS {points} but WIDTH x HEIGHT = {} x {}",
+            meta.width, meta.height
+        ));
+    }
+    if points > MAX_PCD_POINTS {
+        return Err(format!(
+            "POINTS {points} is over the limit of {MAX_PCD_POINTS} points"
+        ));
+    }
+    let mut record = 0u64;
+    let mut values = 0u64;
+    for f in meta.field_defs.iter() {
+        record = f
+            .count
+            .checked_mul(f.kind.byte_size() as u64)
+            .and_then(|b| record.checked_add(b))
+            .ok_or("field COUNTs overflow")?;
+        values = values.checked_add(f.count).ok_or("field COUNTs overflow")?;
+    }
+    if values > 4096 {
+        return Err(format!("{values} values per point, over the limit of 4096"));
+    }
+    let needed = points * record; // both bounded above
+    let have = data.len() as u64;
+    match meta.data {
+        pcd_rs::DataKind::Binary if have < needed => Err(format!(
+            "POINTS {points} of {record} bytes need {needed} bytes of binary data, the file has {have}"
+        )),
+        pcd_rs::DataKind::BinaryCompressed => {
+            let word = |i: usize| {
+                data.get(i..i + 4)
+                    .map(|b| u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+            };
+            let (Some(compressed), Some(uncompressed)) = (word(0), word(4)) else {
+                return Err("binary_compressed data without its sizes".into());
+            };
+            if compressed > have - 8 {
+                return Err(format!(
+                    "{compressed} bytes of compressed data announced, the file has {}",
+                    have - 8
+                ));
+            }
+            if uncompressed != needed && !(compressed == 0 && uncompressed == 0 && points == 0) {
+                return Err(format!(
+                    "POINTS {points} of {record} bytes need {needed} bytes, the compressed data holds {uncompressed}"
+                ));
+            }
+            Ok(())
+        }
+        // Every ASCII value takes a character and a separator.
+        pcd_rs::DataKind::Ascii if points * values > have.div_ceil(2) => Err(format!(
+            "POINTS {points} of {values} values cannot fit in {have} bytes of ASCII data"
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn read(path: &Path) -> Result<Raw, PerceptionError> {
     let bad = |m: String| PerceptionError::bad_file(path, m);
-    let reader = DynReader::open(path).map_err(|e| bad(format!("not a readable PCD: {e}")))?;
-    let meta = reader.meta().clone();
+    let bytes = read_bounded(path, MAX_PCD_BYTES, "PCD file")?;
+    let mut header = std::io::Cursor::new(&bytes[..]);
+    let meta = pcd_rs::PcdMeta::from_reader(&mut header)
+        .map_err(|e| bad(format!("not a readable PCD: {e}")))?;
+    check_header(&meta, &bytes[header.position() as usize..]).map_err(bad)?;
+    // The header agrees with the data; pcd-rs is still kept from taking the process down
+    // on input it does not expect.
+    std::panic::catch_unwind(|| decode(&bytes, &meta))
+        .unwrap_or_else(|_| Err("point data pcd-rs cannot decode".into()))
+        .map_err(bad)
+}
+
+fn decode(bytes: &[u8], meta: &pcd_rs::PcdMeta) -> Result<Raw, String> {
+    let reader =
+        pcd_rs::DynReader::from_bytes(bytes).map_err(|e| format!("not a readable PCD: {e}"))?;
     let names: Vec<&str> = meta.field_defs.iter().map(|f| f.name.as_str()).collect();
     let find = |n: &str| names.iter().position(|&x| x == n);
     let (Some(ix), Some(iy), Some(iz)) = (find("x"), find("y"), find("z")) else {
-        return Err(bad(format!("needs x y z fields, has {names:?}")));
+        return Err(format!("needs x y z fields, has {names:?}"));
     };
     let icol = find("rgba").or_else(|| find("rgb"));
     let mut xyz = Vec::with_capacity(meta.num_points as usize);
     let mut rgb = Vec::with_capacity(meta.num_points as usize);
     for rec in reader {
-        let rec = rec.map_err(|e| bad(format!("corrupt point data: {e}")))?;
+        let rec = rec.map_err(|e| format!("corrupt point data: {e}"))?;
         let f = |i: usize| match rec.0.get(i) {
             Some(Field::F32(v)) => v.first().copied(),
             Some(Field::F64(v)) => v.first().map(|&x| x as f32),
             _ => None,
         };
         let (Some(x), Some(y), Some(z)) = (f(ix), f(iy), f(iz)) else {
-            return Err(bad("x y z must be F 4 or F 8".into()));
+            return Err("x y z must be F 4 or F 8".into());
         };
         xyz.push([x, y, z]);
         let packed = match icol.and_then(|i| rec.0.get(i)) {
@@ -73,14 +194,17 @@ fn read(path: &Path) -> Result<Raw, PerceptionError> {
             _ => 0x808080,
         };
         rgb.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
+        if xyz.len() as u64 > meta.num_points {
+            break;
+        }
     }
     if xyz.len() as u64 != meta.width * meta.height {
-        return Err(bad(format!(
+        return Err(format!(
             "{} points but WIDTH x HEIGHT = {} x {}",
             xyz.len(),
             meta.width,
             meta.height
-        )));
+        ));
     }
     Ok((meta.width as u32, meta.height as u32, xyz, rgb))
 }

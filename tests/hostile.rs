@@ -1,0 +1,338 @@
+//! Issue 13, "Hostile input": each test pins one way a wrong strategy, scene, recording or
+//! model used to crash, hang or mislead pile, and the clean error that answers it now.
+
+mod common;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use pile::check::check_source;
+use pile::diagnostic::Diagnostics;
+use pile::eval::{ContextSnapshot, Interpreter, UnitSnapshot, parse_overrides};
+
+const CLAUSES: &str = "incomplete when scene.units.count > 0
+    select min_by(scene.units, u -> u.area)
+    confident when target.pushes >= 2
+    complete grasp(target)
+    test push(target)";
+
+fn codes(d: &Diagnostics) -> Vec<String> {
+    d.items
+        .iter()
+        .filter_map(|l| l.inner().code().map(|c| c.to_string()))
+        .collect()
+}
+
+/// Runs `f` on a thread with a 2 MiB stack, as rayon's evaluation threads have.
+fn on_small_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(f)
+        .expect("thread")
+        .join()
+        .expect("no stack overflow")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pile-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+// ---- 1. stack depth of calls, lets and blocks ----------------------------------------------
+
+#[test]
+fn item1_a_chain_of_3000_defs_is_too_deep_not_a_stack_overflow() {
+    // Each def calls the next, so checking the first follows the whole chain.
+    let mut text = String::new();
+    for i in 0..2999 {
+        text.push_str(&format!("def f{i}() -> number = f{}() + 1.0\n", i + 1));
+    }
+    text.push_str("def f2999() -> number = 1.0\n");
+    text.push_str(&format!("strategy s {{ let k = f0() {CLAUSES} }}"));
+    let d = on_small_stack(move || check_source("defs.pile", &text).err().expect("rejected"));
+    assert!(
+        codes(&d).contains(&"pile::check::too_deep".to_string()),
+        "{:?}",
+        codes(&d)
+    );
+}
+
+#[test]
+fn item1_12000_chained_lets_are_rejected_by_check() {
+    let mut text = String::from("strategy s {\n let l0 = 1.0\n");
+    for i in 1..12_000 {
+        text.push_str(&format!(" let l{i} = l{} + 1.0\n", i - 1));
+    }
+    text.push_str(&format!(
+        " confident when l11999 > 0.0\n {}\n}}",
+        CLAUSES.replace("confident when target.pushes >= 2", "")
+    ));
+    let d = on_small_stack(move || check_source("lets.pile", &text).err().expect("rejected"));
+    assert!(codes(&d).contains(&"pile::check::too_deep".to_string()));
+}
+
+#[test]
+fn item1_lets_nested_just_within_the_limit_decide_on_a_small_stack() {
+    // Each let adds two levels (the `+` and the use of the previous let).
+    let n = pile::check::MAX_EVAL_DEPTH / 2 - 4;
+    let mut text = String::from("strategy s {\n let l0 = 1.0\n");
+    for i in 1..n {
+        text.push_str(&format!(" let l{i} = l{} + 1.0\n", i - 1));
+    }
+    text.push_str(&format!(
+        " confident when l{} > 0.0\n {}\n}}",
+        n - 1,
+        CLAUSES.replace("confident when target.pushes >= 2", "")
+    ));
+    on_small_stack(move || {
+        let program = common::program("lets.pile", &text);
+        let interp = Interpreter::new(&program, "s").unwrap();
+        let ctx = ContextSnapshot {
+            units: vec![UnitSnapshot {
+                id: 1,
+                area: Some(0.001),
+                ..UnitSnapshot::default()
+            }],
+            ..ContextSnapshot::default()
+        };
+        interp.decide(&ctx).expect("decides");
+    });
+}
+
+#[test]
+fn item1_a_block_of_thousands_of_lets_is_too_deep() {
+    let lets: String = (0..5000).map(|i| format!("let x{i} = 1 ")).collect();
+    let text = format!("strategy s {{ param a = 1 let v = {{ {lets} x0 }} {CLAUSES} }}");
+    let d = on_small_stack(move || check_source("block.pile", &text).err().expect("rejected"));
+    assert_eq!(codes(&d), ["pile::syntax::too_deep"]);
+}
+
+#[test]
+fn item1_checking_24000_lets_takes_linear_time() {
+    let mut text = String::from("strategy s {\n");
+    for i in 0..24_000 {
+        text.push_str(&format!(" let l{i} = {i}.5\n"));
+    }
+    text.push_str(CLAUSES);
+    text.push('}');
+    let start = Instant::now();
+    check_source("many.pile", &text).expect("checks");
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "took {:?}",
+        start.elapsed()
+    );
+}
+
+// ---- 2. diagnostics past column 65,535 ---------------------------------------------------
+
+#[test]
+fn item2_a_diagnostic_past_column_65535_renders_and_names_its_place() {
+    let text = format!("strategy s {{ {} oops {CLAUSES} }}", " ".repeat(70_000));
+    let d = check_source("wide.pile", &text).err().expect("rejected");
+    let out = common::render_diagnostics(&d);
+    assert!(out.contains("wide.pile:1:70015"), "{out}");
+    assert!(out.contains("too long to show"), "{out}");
+}
+
+// ---- 3. PCD headers against their data ----------------------------------------------------
+
+fn pcd(name: &str, header_points: &str, data: &str, body: &[u8]) -> PathBuf {
+    let path = scratch(name);
+    let mut bytes = format!(
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {header_points}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {header_points}\nDATA {data}\n"
+    )
+    .into_bytes();
+    bytes.extend_from_slice(body);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+fn pcd_problem(path: &PathBuf) -> String {
+    let e = pile::perception::pcd::load_pcd_cloud(path).expect_err("rejected");
+    let text = e.to_string();
+    assert!(text.contains(&path.display().to_string()), "{text}");
+    text
+}
+
+#[test]
+fn item3_a_pcd_header_claiming_a_trillion_points_is_refused_before_allocating() {
+    let path = pcd("huge.pcd", "1000000000000", "binary", &[0; 48]);
+    assert!(pcd_problem(&path).contains("over the limit"));
+}
+
+#[test]
+fn item3_a_binary_pcd_shorter_than_its_points_is_refused() {
+    let path = pcd("short.pcd", "100", "binary", &[0; 48]);
+    assert!(pcd_problem(&path).contains("need 1200 bytes"));
+}
+
+#[test]
+fn item3_an_ascii_pcd_with_too_few_values_is_refused() {
+    let path = pcd("ascii.pcd", "5000000", "ascii", b"1 2 3\n");
+    assert!(pcd_problem(&path).contains("cannot fit"));
+}
+
+#[test]
+fn item3_a_compressed_pcd_whose_points_exceed_its_data_is_refused() {
+    // Four points announced, the compressed block holds three (36 bytes, as literals).
+    let mut body = Vec::new();
+    let raw = [0u8; 36];
+    body.extend_from_slice(&(37u32).to_le_bytes());
+    body.extend_from_slice(&(36u32).to_le_bytes());
+    body.push(31);
+    body.extend_from_slice(&raw[..32]);
+    body.push(3);
+    body.extend_from_slice(&raw[32..]);
+    let path = pcd("compressed.pcd", "4", "binary_compressed", &body);
+    assert!(pcd_problem(&path).contains("the compressed data holds 36"));
+}
+
+#[test]
+fn item3_a_device_is_not_read_as_a_pcd() {
+    let e = pile::perception::pcd::load_pcd_cloud(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+}
+
+#[test]
+fn item3_the_milk_cloud_with_one_point_too_many_is_an_error() {
+    let Some(dir) = common::real_data("item3 milk") else {
+        return;
+    };
+    let milk = dir.join("pcl/milk_cartoon_all_small_clorox.pcd");
+    let Ok(bytes) = std::fs::read(&milk) else {
+        eprintln!("skipping: no {}", milk.display());
+        return;
+    };
+    let at = bytes
+        .windows(13)
+        .position(|w| w == b"POINTS 307200")
+        .unwrap();
+    let mut changed = bytes.clone();
+    changed.splice(at..at + 13, b"POINTS 307201".iter().copied());
+    let path = scratch("milk_307201.pcd");
+    std::fs::write(&path, changed).unwrap();
+    assert!(pcd_problem(&path).contains("POINTS 307201"));
+}
+
+// ---- 4. perception option ranges ----------------------------------------------------------
+
+fn shape(options: &str, params: &str) -> Result<pile::check::Program, Diagnostics> {
+    check_source(
+        "shape.pile",
+        &format!("strategy s {{ {params} perception shape {{ {options} }} {CLAUSES} }}"),
+    )
+}
+
+#[test]
+fn item4_shape_options_out_of_range_are_check_errors() {
+    for options in [
+        "max_rotation = 0deg",
+        "max_rotation = -5deg",
+        "max_rotation = 400deg",
+        "rotations = 1000000000",
+        "match_radius = 0mm",
+    ] {
+        let d = shape(options, "")
+            .err()
+            .unwrap_or_else(|| panic!("{options} accepted"));
+        assert!(
+            codes(&d).iter().any(|c| c.contains("option_range")
+                || c.contains("bad_count")
+                || c.contains("type")),
+            "{options}: {:?}",
+            codes(&d)
+        );
+    }
+    shape("max_rotation = 10deg, rotations = 20", "").expect("in range");
+}
+
+#[test]
+fn item4_a_param_feeding_an_option_is_checked_by_default_and_after_set() {
+    let d = shape("rotations = t", "param t = 0")
+        .err()
+        .expect("default 0 rejected");
+    assert_eq!(codes(&d), ["pile::check::option_range"]);
+    let program = shape("rotations = t", "param t = 5").unwrap();
+    let s = program.strategy("s").unwrap();
+    let d = parse_overrides(s, &["t=0".into()])
+        .err()
+        .expect("--set t=0 rejected");
+    assert_eq!(codes(&d), ["pile::check::option_range"]);
+    parse_overrides(s, &["t=7".into()]).expect("in range");
+}
+
+// ---- 7. the literal rule ----------------------------------------------------------------
+
+#[test]
+fn item7_a_param_written_with_a_decimal_point_is_a_number() {
+    let program = pile::check::check_source("adaptive.pile", pile::strategies::ADAPTIVE).unwrap();
+    let s = &program.strategies[0];
+    parse_overrides(s, &["ratio=4.5".into()]).expect("a number param takes 4.5");
+    let d = parse_overrides(s, &["min_pushes=2.5".into()])
+        .err()
+        .expect("a count does not");
+    assert_eq!(codes(&d), ["pile::check::type_mismatch"]);
+}
+
+// ---- 9. likelihood models ---------------------------------------------------------------
+
+#[test]
+fn item9_likelihood_models_are_checked_field_by_field() {
+    let good = include_str!("../models/likelihood.toml");
+    pile::perception::LikelihoodModel::from_toml(good).expect("shipped");
+    let cases = [
+        good.replacen("ratio_min = 0.05", "ratio_min = 0.05\nratio_mxa = 3", 1),
+        good.replacen("small_motion_max = 0.01", "small_motion_max = nan", 1),
+        good.replacen("small_motion_max = 0.01", "small_motion_max = -0.01", 1),
+        good.replacen("edges = [0.0,", "edges = [-0.5,", 1),
+        good.replacen(", 1.0]", ", 1.5]", 1),
+        good.replacen("ratio_max = 20.0", "ratio_max = inf", 1),
+    ];
+    for text in cases {
+        assert_ne!(text, good);
+        assert!(
+            pile::perception::LikelihoodModel::from_toml(&text).is_err(),
+            "accepted:\n{}",
+            &text[..text.len().min(1200)]
+        );
+    }
+}
+
+// ---- 10. time, not only steps -----------------------------------------------------------
+
+#[test]
+fn item10_a_context_of_200000_units_decides_quickly_or_hits_the_step_limit() {
+    let ctx = ContextSnapshot {
+        units: (1..=200_000)
+            .map(|id| UnitSnapshot {
+                id,
+                area: Some(f64::from(id)),
+                ..UnitSnapshot::default()
+            })
+            .collect(),
+        ..ContextSnapshot::default()
+    };
+    let program = common::program("s.pile", &format!("strategy s {{ {CLAUSES} }}"));
+    let interp = Interpreter::new(&program, "s").unwrap();
+    let start = Instant::now();
+    let _ = interp.decide(&ctx);
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+// ---- 11. smaller ------------------------------------------------------------------------
+
+#[test]
+fn item11_a_comment_ends_at_a_lone_carriage_return() {
+    let text = format!(
+        "# a strategy\rstrategy s {{\r{}\r}}\r",
+        CLAUSES.replace('\n', "\r")
+    );
+    let program = check_source("cr.pile", &text).expect("checks");
+    assert_eq!(program.strategies.len(), 1);
+}
