@@ -111,12 +111,7 @@ fn command_line() -> String {
 }
 
 fn write(path: &Path, text: &str) -> Result<(), ExperimentError> {
-    if let Some(dir) = path.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
-    }
-    std::fs::write(path, text).map_err(|e| ExperimentError::io(path, e))
+    Ok(pile::output::write_atomic(path, text.as_bytes(), &[])?)
 }
 
 pub(super) fn train(args: &TrainArgs) -> ExitCode {
@@ -258,6 +253,8 @@ fn try_eval(
     options: &EvalOptions,
     out: &Path,
 ) -> Result<(), ExperimentError> {
+    pile::framework::interrupt::install()
+        .map_err(|e| ExperimentError::BadOption(format!("signal handlers: {e}")))?;
     let started = Instant::now();
     let total = (interpreters.len() * options.scenes.len() * options.seeds.len()) as u64;
     let progress = bar(total, "episodes");
@@ -327,5 +324,13 @@ fn try_eval(
         wall / results.episodes.len().max(1) as f64,
         out.display()
     );
+    let failed = results.failed().count();
+    if failed > 0 {
+        return Err(ExperimentError::EpisodesFailed {
+            failed,
+            episodes: results.episodes.len(),
+            report: out.join("table2.md").display().to_string(),
+        });
+    }
     Ok(())
 }

@@ -29,6 +29,7 @@ pub mod eval;
 pub mod experiment;
 pub mod framework;
 pub mod observation;
+pub mod output;
 pub mod perception;
 pub mod planning;
 pub mod robot;

@@ -1,8 +1,7 @@
 //! `pile run` and `pile demo`: a strategy on a simulated pile or a ROS 2 robot, end to end;
 //! `pile serve-sim`: the simulator served as a ROS 2 robot.
 
-use std::fs::File;
-use std::io::{self, BufWriter};
+use std::io;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -129,7 +128,7 @@ struct Console {
     text: bool,
     to_stderr: bool,
     bar: Option<indicatif::ProgressBar>,
-    jsonl: Option<JsonLines<BufWriter<File>>>,
+    jsonl: Option<JsonLines<pile::output::AtomicFile>>,
     /// The message of the error that ended the episode.
     error: Option<String>,
 }
@@ -195,6 +194,7 @@ pub(super) fn run(args: &RunArgs) -> ExitCode {
 }
 
 fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
+    pile::framework::interrupt::install().map_err(|e| fail(&format!("signal handlers: {e}")))?;
     let program = load(&args.file)?;
     let interp = interpreter(&program, &args.file, args.strategy.as_deref(), &args.set)?;
     let model = match &args.model {
@@ -207,11 +207,20 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     if let Some(m) = model {
         options.model = m;
     }
+    // Outputs are written beside their paths and renamed at the end; never over an input.
+    let inputs: Vec<&Path> = [
+        Some(args.file.as_path()),
+        args.scene.as_deref(),
+        args.robot_config.as_deref(),
+        args.model.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     let jsonl = match &args.trace {
         Some(path) => {
-            create_parent(path).map_err(|e| fail(&e))?;
-            let file = File::create(path).map_err(|e| fail(&format!("{}: {e}", path.display())))?;
-            Some(JsonLines::new(BufWriter::new(file)))
+            let file = pile::output::AtomicFile::create(path, &inputs).map_err(|e| fail(&e))?;
+            Some(JsonLines::new(file))
         }
         None => None,
     };
@@ -232,6 +241,7 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
     };
     let mut pictures = match &args.images {
         Some(dir) => {
+            pile::output::check_target(&dir.join("final.png"), &inputs).map_err(|e| fail(&e))?;
             std::fs::create_dir_all(dir).map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
             Some(Pictures {
                 dir: dir.clone(),
@@ -253,6 +263,9 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         observer,
     )
     .map_err(|e| fail(&format!("writing the trace: {e}")))?;
+    if let Some(jsonl) = console.jsonl.take() {
+        jsonl.into_inner().commit().map_err(|e| fail(&e))?;
+    }
     if let Some(p) = &pictures {
         if let Some(e) = &p.error {
             eprintln!("warning: pictures: {e}");
@@ -283,18 +296,11 @@ fn try_run(args: &RunArgs) -> Result<ExitCode, ExitCode> {
         // The failure that ended the episode, also where scripts look for it.
         eprintln!("error: {e}");
     }
-    Ok(if s.end == "error" {
+    Ok(if s.end == "error" || s.end == "interrupted" {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
     })
-}
-
-fn create_parent(path: &Path) -> io::Result<()> {
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir),
-        _ => Ok(()),
-    }
 }
 
 /// `pile serve-sim`: builds the scene, prints one `serve-sim: ready` line, serves until a limit.

@@ -29,6 +29,25 @@ pub enum ExperimentError {
     #[error("{0}")]
     #[diagnostic(code(pile::experiment::option))]
     BadOption(String),
+
+    /// An output file could not be written (the message names it).
+    #[error(transparent)]
+    #[diagnostic(transparent)]
+    Output(#[from] crate::output::OutputError),
+
+    /// Some episodes of an evaluation failed; the others were run and reported.
+    #[error(
+        "{failed} of {episodes} episodes failed (listed in {report}); the others were run and reported"
+    )]
+    #[diagnostic(code(pile::experiment::episodes_failed))]
+    EpisodesFailed {
+        /// Episodes that failed.
+        failed: usize,
+        /// Episodes in all.
+        episodes: usize,
+        /// The report that lists them.
+        report: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     #[diagnostic(code(pile::experiment::io))]

@@ -173,6 +173,11 @@ impl<W: Write> JsonLines<W> {
     pub fn new(out: W) -> JsonLines<W> {
         JsonLines { out }
     }
+
+    /// The writer back, e.g. to commit an [`crate::output::AtomicFile`].
+    pub fn into_inner(self) -> W {
+        self.out
+    }
 }
 
 impl<W: Write> TraceSink for JsonLines<W> {
