@@ -52,6 +52,38 @@ pub struct EpisodeRecord {
     /// Wall time of the episode, seconds (not part of any table: it depends on the machine).
     #[serde(default)]
     pub wall_seconds: f64,
+    /// Why the episode failed (an error or a panic), when it did: its summary is then empty,
+    /// with `end = "failed"`, and the tables leave it out of their sums and list it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl EpisodeRecord {
+    /// The record of an episode that failed with `error` before it could be scored.
+    pub fn failed(strategy: &str, scene: &str, seed: u64, error: String) -> EpisodeRecord {
+        EpisodeRecord {
+            strategy: strategy.to_string(),
+            scene: scene.to_string(),
+            seed,
+            summary: Summary {
+                end: "failed".into(),
+                ..Summary::default()
+            },
+            grasps: Vec::new(),
+            wall_seconds: 0.0,
+            error: Some(error),
+        }
+    }
+}
+
+/// The message of a caught panic.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let text = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic".into());
+    format!("panicked: {text}")
 }
 
 /// Every episode of an evaluation, in strategy, scene, seed order.
@@ -81,7 +113,7 @@ impl Results {
         first_seen(self.episodes.iter().map(|e| e.scene.as_str()))
     }
 
-    /// The episodes of one strategy on one scene.
+    /// The scored episodes of one strategy on one scene (failed ones left out).
     pub fn cell<'a>(
         &'a self,
         strategy: &'a str,
@@ -89,7 +121,12 @@ impl Results {
     ) -> impl Iterator<Item = &'a EpisodeRecord> + 'a {
         self.episodes
             .iter()
-            .filter(move |e| e.strategy == strategy && e.scene == scene)
+            .filter(move |e| e.strategy == strategy && e.scene == scene && e.error.is_none())
+    }
+
+    /// The episodes that failed.
+    pub fn failed(&self) -> impl Iterator<Item = &EpisodeRecord> {
+        self.episodes.iter().filter(|e| e.error.is_some())
     }
 }
 
@@ -124,7 +161,9 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
 }
 
 /// Runs every strategy on every scene and seed. `progress` is called after each episode
-/// (from worker threads, in completion order); the results come back in plan order.
+/// (from worker threads, in completion order); the results come back in plan order. An
+/// episode that fails (an error or a panic) is recorded as failed, with its error, and the
+/// others still run.
 pub fn run_all(
     strategies: &[Interpreter<'_>],
     options: &EvalOptions,
@@ -169,12 +208,22 @@ pub fn run_all(
     let episodes = pool.install(|| {
         plan.par_iter()
             .map(|&(interp, scene, seed)| {
-                let record = run_one(interp, scene, seed, options)?;
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_one(interp, scene, seed, options)
+                }));
+                let failed = |error| {
+                    EpisodeRecord::failed(&interp.strategy().name, &scene.name, seed, error)
+                };
+                let record = match run {
+                    Ok(Ok(record)) => record,
+                    Ok(Err(e)) => failed(e.to_string()),
+                    Err(payload) => failed(panic_message(&*payload)),
+                };
                 progress(&record);
-                Ok(record)
+                record
             })
-            .collect::<Result<Vec<_>, ExperimentError>>()
-    })?;
+            .collect::<Vec<_>>()
+    });
     Ok(Results { episodes })
 }
 
@@ -234,6 +283,7 @@ pub fn run_one(
         summary: result.summary,
         grasps: result.grasps,
         wall_seconds: start.elapsed().as_secs_f64(),
+        error: None,
     })
 }
 

@@ -32,6 +32,9 @@ impl Cell {
     pub fn of<'a>(episodes: impl IntoIterator<Item = &'a EpisodeRecord>) -> Cell {
         let mut c = Cell::default();
         for e in episodes {
+            if e.error.is_some() {
+                continue;
+            }
             let s = &e.summary;
             c.episodes += 1;
             c.done += u32::from(s.end == "done");
@@ -259,6 +262,20 @@ pub fn table2(results: &Results) -> String {
         let mut cells = vec![row.group.to_string(), row.label.to_string()];
         cells.extend(columns.iter().map(|c| (row.value)(c)));
         out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    let failed: Vec<&EpisodeRecord> = results.failed().collect();
+    if !failed.is_empty() {
+        out.push_str(&format!(
+            "\n**{} failed episode(s)**, left out of the table above:\n\n",
+            failed.len()
+        ));
+        for e in failed {
+            let error = e.error.as_deref().unwrap_or_default().replace('\n', " ");
+            out.push_str(&format!(
+                "- {} on {}, seed {}: {error}\n",
+                e.strategy, e.scene, e.seed
+            ));
+        }
     }
     out
 }
