@@ -314,6 +314,9 @@ impl Run<'_, '_> {
             if robot.elapsed() > self.options.max_robot_seconds {
                 return Ok("time_limit");
             }
+            if super::interrupt::requested() {
+                return Ok("interrupted");
+            }
             let t = Instant::now();
             let decision = {
                 let ctx =

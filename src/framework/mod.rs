@@ -2,6 +2,7 @@
 //! planning and a robot, and the trace it leaves.
 
 mod episode;
+pub mod interrupt;
 pub mod pictures;
 pub mod state;
 mod timing;
