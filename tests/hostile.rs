@@ -336,3 +336,155 @@ fn item11_a_comment_ends_at_a_lone_carriage_return() {
     let program = check_source("cr.pile", &text).expect("checks");
     assert_eq!(program.strategies.len(), 1);
 }
+
+// ---- 6. one failing episode does not lose the evaluation ---------------------------------
+
+#[test]
+fn item6_a_failed_episode_is_recorded_and_the_others_finish() {
+    use pile::experiment::{EvalOptions, eval, report};
+    let program = common::program("g.pile", pile::strategies::GRASP_ONLY);
+    let interp = Interpreter::new(&program, &program.strategies[0].name).unwrap();
+    let out = scratch("eval_out");
+    // Seed 2's trace cannot be created: a directory stands at its path.
+    let name = &program.strategies[0].name;
+    std::fs::create_dir_all(out.join(format!("traces/{name}-green_box-2.jsonl"))).unwrap();
+    let options = EvalOptions {
+        scenes: vec!["tests/scenes/green_box.toml".into()],
+        seeds: vec![1, 2],
+        jobs: 1,
+        max_cycles: 3,
+        downscale: Some(4),
+        model: None,
+        out: Some(out.clone()),
+    };
+    let results = eval::run_all(&[interp], &options, &|_| {}).expect("the evaluation finishes");
+    assert_eq!(results.episodes.len(), 2);
+    assert!(results.episodes[0].error.is_none());
+    let failed = &results.episodes[1];
+    assert_eq!(failed.summary.end, "failed");
+    assert!(
+        failed
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("green_box-2.jsonl"),
+        "{failed:?}"
+    );
+    let table = report::table2(&results);
+    assert!(table.contains("1 failed episode(s)"), "{table}");
+    assert!(table.contains("seed 2:"), "{table}");
+    // The JSON keeps the error and reads back.
+    let back: eval::Results = serde_json::from_str(&report::json(&results)).unwrap();
+    assert_eq!(back, results);
+}
+
+// ---- 8. outputs ---------------------------------------------------------------------------
+
+fn pile_cmd(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+const RUN: [&str; 8] = [
+    "run",
+    "strategies/grasp_only.pile",
+    "--scene",
+    "tests/scenes/green_box.toml",
+    "--downscale",
+    "4",
+    "--max-cycles",
+    "2",
+];
+
+#[test]
+fn item8_a_trace_never_replaces_the_strategy_or_the_scene() {
+    let copy = scratch("strategy_copy.pile");
+    std::fs::copy("strategies/grasp_only.pile", &copy).unwrap();
+    let mut args = RUN.to_vec();
+    args[1] = copy.to_str().unwrap();
+    for target in [copy.to_str().unwrap(), "tests/scenes/green_box.toml"] {
+        let o = pile_cmd(&[&args[..], &["--quiet", "--trace", target]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("an input of this run"), "{err}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&copy).unwrap(),
+        std::fs::read_to_string("strategies/grasp_only.pile").unwrap()
+    );
+}
+
+#[test]
+fn item8_a_trace_under_a_file_says_which_file_is_in_the_way() {
+    let file = scratch("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let trace = file.join("t.jsonl");
+    let o = pile_cmd(&[&RUN[..], &["--quiet", "--trace", trace.to_str().unwrap()]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("is a file"), "{err}");
+}
+
+#[test]
+fn item8_a_failed_run_leaves_the_old_trace() {
+    let old = scratch("old.jsonl");
+    std::fs::write(&old, "old trace\n").unwrap();
+    let blocker = scratch("images_blocker");
+    std::fs::write(&blocker, "x").unwrap();
+    let images = blocker.join("pictures");
+    let o = pile_cmd(
+        &[
+            &RUN[..],
+            &[
+                "--quiet",
+                "--trace",
+                old.to_str().unwrap(),
+                "--images",
+                images.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), "old trace\n");
+}
+
+#[test]
+fn item8_sigterm_ends_the_run_with_an_interrupted_event() {
+    use std::io::{BufRead, BufReader};
+    let trace = scratch("interrupted.jsonl");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args([
+            "run",
+            "strategies/adaptive.pile",
+            "--scene",
+            "scenes/demo.toml",
+        ])
+        .args(["--downscale", "4", "--max-cycles", "200", "--trace"])
+        .arg(&trace)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    // Wait for the first cycle, then ask the process to stop.
+    for line in lines.by_ref() {
+        if line.unwrap().contains("observe") {
+            break;
+        }
+    }
+    let status = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for _ in lines {}
+    let code = child.wait().unwrap();
+    assert_eq!(code.code(), Some(1));
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert_eq!(last["event"], "end", "{last}");
+    assert!(last.to_string().contains("interrupted"), "{last}");
+}
