@@ -142,10 +142,14 @@ fn assemble(
             ),
         ));
     }
-    if !(scale > 0.0 && fx > 0.0 && fy > 0.0) {
+    if !(scale > 0.0 && fx > 0.0 && fy > 0.0)
+        || ![scale, fx, fy, cx, cy].iter().all(|v| v.is_finite())
+    {
         return Err(PerceptionError::bad_file(
             rgb_path,
-            "non-positive focal length or depth scale",
+            format!(
+                "the camera needs a finite positive focal length and depth scale and a finite principal point, not fx {fx} fy {fy} cx {cx} cy {cy} scale {scale}"
+            ),
         ));
     }
     let (width, height) = rgb.dimensions();

@@ -58,7 +58,15 @@ pub fn camera_info(intr: &Intrinsics, stamp: Time, frame: &str) -> CameraInfo {
 /// Intrinsics from a camera info (`k`, width and height).
 pub fn intrinsics(info: &CameraInfo) -> Result<Intrinsics, Ros2Error> {
     let k = info.k;
-    if info.width == 0 || info.height == 0 || k[0] <= 0.0 || k[4] <= 0.0 {
+    let calibrated = [k[0], k[4]].iter().all(|f| f.is_finite() && *f > 0.0)
+        && [k[2], k[5]].iter().all(|c| c.is_finite());
+    // At most 16384 pixels a side, so that sizes never overflow.
+    if info.width == 0
+        || info.height == 0
+        || info.width > 16384
+        || info.height > 16384
+        || !calibrated
+    {
         return Err(Ros2Error::BadMessage(format!(
             "camera info {}x{} with fx {} fy {} is not a calibrated camera",
             info.width, info.height, k[0], k[4]
