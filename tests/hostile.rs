@@ -50,7 +50,7 @@ fn item1_a_chain_of_3000_defs_is_too_deep_not_a_stack_overflow() {
     }
     text.push_str("def f2999() -> number = 1.0\n");
     text.push_str(&format!("strategy s {{ let k = f0() {CLAUSES} }}"));
-    let d = on_small_stack(move || check_source("defs.pile", &text).err().expect("rejected"));
+    let d = on_small_stack(move || check_source("defs.pile", &text).expect_err("rejected"));
     assert!(
         codes(&d).contains(&"pile::check::too_deep".to_string()),
         "{:?}",
@@ -68,7 +68,7 @@ fn item1_12000_chained_lets_are_rejected_by_check() {
         " confident when l11999 > 0.0\n {}\n}}",
         CLAUSES.replace("confident when target.pushes >= 2", "")
     ));
-    let d = on_small_stack(move || check_source("lets.pile", &text).err().expect("rejected"));
+    let d = on_small_stack(move || check_source("lets.pile", &text).expect_err("rejected"));
     assert!(codes(&d).contains(&"pile::check::too_deep".to_string()));
 }
 
@@ -104,7 +104,7 @@ fn item1_lets_nested_just_within_the_limit_decide_on_a_small_stack() {
 fn item1_a_block_of_thousands_of_lets_is_too_deep() {
     let lets: String = (0..5000).map(|i| format!("let x{i} = 1 ")).collect();
     let text = format!("strategy s {{ param a = 1 let v = {{ {lets} x0 }} {CLAUSES} }}");
-    let d = on_small_stack(move || check_source("block.pile", &text).err().expect("rejected"));
+    let d = on_small_stack(move || check_source("block.pile", &text).expect_err("rejected"));
     assert_eq!(codes(&d), ["pile::syntax::too_deep"]);
 }
 
@@ -130,7 +130,7 @@ fn item1_checking_24000_lets_takes_linear_time() {
 #[test]
 fn item2_a_diagnostic_past_column_65535_renders_and_names_its_place() {
     let text = format!("strategy s {{ {} oops {CLAUSES} }}", " ".repeat(70_000));
-    let d = check_source("wide.pile", &text).err().expect("rejected");
+    let d = check_source("wide.pile", &text).expect_err("rejected");
     let out = common::render_diagnostics(&d);
     assert!(out.contains("wide.pile:1:70015"), "{out}");
     assert!(out.contains("too long to show"), "{out}");
@@ -149,7 +149,7 @@ fn pcd(name: &str, header_points: &str, data: &str, body: &[u8]) -> PathBuf {
     path
 }
 
-fn pcd_problem(path: &PathBuf) -> String {
+fn pcd_problem(path: &std::path::Path) -> String {
     let e = pile::perception::pcd::load_pcd_cloud(path).expect_err("rejected");
     let text = e.to_string();
     assert!(text.contains(&path.display().to_string()), "{text}");
@@ -250,15 +250,11 @@ fn item4_shape_options_out_of_range_are_check_errors() {
 
 #[test]
 fn item4_a_param_feeding_an_option_is_checked_by_default_and_after_set() {
-    let d = shape("rotations = t", "param t = 0")
-        .err()
-        .expect("default 0 rejected");
+    let d = shape("rotations = t", "param t = 0").expect_err("default 0 rejected");
     assert_eq!(codes(&d), ["pile::check::option_range"]);
     let program = shape("rotations = t", "param t = 5").unwrap();
     let s = program.strategy("s").unwrap();
-    let d = parse_overrides(s, &["t=0".into()])
-        .err()
-        .expect("--set t=0 rejected");
+    let d = parse_overrides(s, &["t=0".into()]).expect_err("--set t=0 rejected");
     assert_eq!(codes(&d), ["pile::check::option_range"]);
     parse_overrides(s, &["t=7".into()]).expect("in range");
 }
@@ -270,9 +266,7 @@ fn item7_a_param_written_with_a_decimal_point_is_a_number() {
     let program = pile::check::check_source("adaptive.pile", pile::strategies::ADAPTIVE).unwrap();
     let s = &program.strategies[0];
     parse_overrides(s, &["ratio=4.5".into()]).expect("a number param takes 4.5");
-    let d = parse_overrides(s, &["min_pushes=2.5".into()])
-        .err()
-        .expect("a count does not");
+    let d = parse_overrides(s, &["min_pushes=2.5".into()]).expect_err("a count does not");
     assert_eq!(codes(&d), ["pile::check::type_mismatch"]);
 }
 

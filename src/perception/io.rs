@@ -142,9 +142,11 @@ fn assemble(
             ),
         ));
     }
-    if !(scale > 0.0 && fx > 0.0 && fy > 0.0)
-        || ![scale, fx, fy, cx, cy].iter().all(|v| v.is_finite())
-    {
+    let sane = scale > 0.0
+        && fx > 0.0
+        && fy > 0.0
+        && [scale, fx, fy, cx, cy].iter().all(|v| v.is_finite());
+    if !sane {
         return Err(PerceptionError::bad_file(
             rgb_path,
             format!(
