@@ -75,8 +75,7 @@ impl AssetCache {
             ignore_points: true,
             ignore_lines: true,
         };
-        let (models, materials) =
-            tobj::load_obj(path, &options).map_err(|e| asset_err(e.to_string()))?;
+        let (models, materials) = load_obj_checked(path, &options)?;
         // A missing or broken MTL leaves the mesh grey rather than failing the scene.
         let materials = materials.unwrap_or_default();
         let dir = path.parent().unwrap_or(Path::new("."));
@@ -185,10 +184,7 @@ fn load_parts(path: &Path, t: &Transform) -> Result<Vec<Vec<Vector>>, SimError> 
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj(path, &options).map_err(|e| SimError::Asset {
-        path: path.to_path_buf(),
-        problem: e.to_string(),
-    })?;
+    let (models, _) = load_obj_checked(path, &options)?;
     let parts: Vec<Vec<Vector>> = models
         .iter()
         .map(|m| {
@@ -207,6 +203,97 @@ fn load_parts(path: &Path, t: &Transform) -> Result<Vec<Vec<Vector>>, SimError> 
         });
     }
     Ok(parts)
+}
+
+/// Largest OBJ or MTL file read, in bytes.
+pub const MAX_MESH_BYTES: u64 = 256 << 20;
+
+/// Most vertices one OBJ file may have.
+pub const MAX_MESH_VERTICES: usize = 4_000_000;
+
+/// Reads a regular file of at most [`MAX_MESH_BYTES`] (a device such as `/dev/zero` is
+/// refused, not read until memory runs out).
+fn read_mesh_file(path: &Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    if meta.len() > MAX_MESH_BYTES {
+        return Err(format!(
+            "{} bytes, over the limit of {MAX_MESH_BYTES} bytes for a mesh file",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_MESH_BYTES)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    Ok(bytes)
+}
+
+/// Whether every colour line of an MTL file has its three numbers (tobj indexes them
+/// without checking and panics on `Kd 0.5 0.5`).
+fn mtl_colours_complete(text: &str) -> bool {
+    text.lines().all(|line| {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("Ka" | "Kd" | "Ks" | "Ke" | "Tf") => {
+                let values: Vec<&str> = words.collect();
+                values.len() >= 3 && values[..3].iter().all(|v| v.parse::<f32>().is_ok())
+            }
+            _ => true,
+        }
+    })
+}
+
+/// Loads an OBJ (and its MTLs) read with [`read_mesh_file`], every vertex finite, tobj kept
+/// from taking the process down on input it does not expect. A broken MTL is an `Err` in
+/// the materials (the mesh stays grey); a broken OBJ is an error naming the file.
+fn load_obj_checked(
+    path: &Path,
+    options: &tobj::LoadOptions,
+) -> Result<
+    (
+        Vec<tobj::Model>,
+        Result<Vec<tobj::Material>, tobj::LoadError>,
+    ),
+    SimError,
+> {
+    let err = |problem: String| SimError::Asset {
+        path: path.to_path_buf(),
+        problem,
+    };
+    let bytes = read_mesh_file(path).map_err(err)?;
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let materials = |mtl: &Path| -> tobj::MTLLoadResult {
+        let bytes = read_mesh_file(&dir.join(mtl)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        if !mtl_colours_complete(&String::from_utf8_lossy(&bytes)) {
+            return Err(tobj::LoadError::ColorParseError);
+        }
+        std::panic::catch_unwind(|| tobj::load_mtl_buf(&mut &bytes[..]))
+            .unwrap_or(Err(tobj::LoadError::MaterialParseError))
+    };
+    let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut &bytes[..], options, materials)
+    }))
+    .map_err(|_| err("not an OBJ file tobj can read".into()))?
+    .map_err(|e| err(e.to_string()))?;
+    let vertices: usize = loaded.0.iter().map(|m| m.mesh.positions.len() / 3).sum();
+    if vertices > MAX_MESH_VERTICES {
+        return Err(err(format!(
+            "{vertices} vertices, over the limit of {MAX_MESH_VERTICES}"
+        )));
+    }
+    if loaded
+        .0
+        .iter()
+        .any(|m| m.mesh.positions.iter().any(|v| !v.is_finite()))
+    {
+        return Err(err("a vertex that is not a finite number".into()));
+    }
+    Ok(loaded)
 }
 
 /// Resolves an MTL texture reference: as written, then next to the OBJ, then in a

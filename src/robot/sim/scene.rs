@@ -180,6 +180,9 @@ pub enum Pattern {
     Noise,
 }
 
+/// Most items a scene may drop (the paper's piles have 10-12).
+pub const MAX_ITEMS: usize = 200;
+
 impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SimError> {
@@ -193,10 +196,21 @@ impl Scene {
 
     /// Parses scene text; `path` names the file in errors and anchors relative mesh paths.
     pub fn parse(text: &str, path: &Path) -> Result<Scene, SimError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| SimError::Scene {
-            file: path.to_path_buf(),
-            key: "(file)".into(),
-            problem: format!("not valid TOML: {}", e.message()),
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = match e.span() {
+                Some(span) => {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                    format!(" at line {line}, column {column}")
+                }
+                None => String::new(),
+            };
+            SimError::Scene {
+                file: path.to_path_buf(),
+                key: "(file)".into(),
+                problem: format!("not valid TOML{at}: {}", e.message()),
+            }
         })?;
         let mut r = Reader::new(path, String::new(), &table);
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
@@ -206,6 +220,12 @@ impl Scene {
             .or(stem)
             .unwrap_or_default();
         let description = r.opt_str("description")?.unwrap_or("").to_string();
+        // Names and descriptions reach terminals and file names: no control characters.
+        for (key, value) in [("name", &name), ("description", &description)] {
+            if value.chars().any(char::is_control) {
+                return Err(r.error(key, "must not contain control characters"));
+            }
+        }
         let seed = r.u64_or("seed", 0)?;
         let pile = match r.opt_table("pile")? {
             Some(p) => parse_pile(p)?,
@@ -243,6 +263,13 @@ impl Scene {
             .collect::<Result<Vec<_>, _>>()?;
         if items.is_empty() {
             return Err(r.error("item", "a scene needs at least one [[item]]"));
+        }
+        let count: usize = items.iter().map(|i| i.count as usize).sum();
+        if count > MAX_ITEMS {
+            return Err(r.error(
+                "item",
+                format!("{count} items (counting `count`), over the limit of {MAX_ITEMS}"),
+            ));
         }
         r.finish()?;
         Ok(Scene {
@@ -285,7 +312,10 @@ fn parse_camera(mut r: Reader<'_>) -> Result<CameraSpec, SimError> {
         elevation_deg: r.f64_in("elevation", Some(d.elevation_deg), 20.0, 90.0)?,
         target: r.opt_array::<2>("target", -0.5, 0.5)?.unwrap_or(d.target),
         noise: r.bool_or("noise", d.noise)?,
-        downscale: r.u64_or("downscale", u64::from(d.downscale))? as u32,
+        downscale: match r.u64_or("downscale", u64::from(d.downscale))? {
+            v @ (1 | 2 | 4) => v as u32,
+            _ => return Err(r.error("downscale", "must be 1, 2 or 4")),
+        },
     };
     if ![1, 2, 4].contains(&c.downscale) {
         return Err(r.error("downscale", "must be 1, 2 or 4"));
@@ -360,8 +390,10 @@ fn parse_item(mut r: Reader<'_>, base: &Path) -> Result<ItemSpec, SimError> {
                 return Err(r.missing("path", "required: the OBJ file, relative to the scene"));
             };
             let scale = match r.opt_f64("scale")? {
-                Some(s) if s > 0.0 => [s; 3],
-                Some(s) => return Err(r.error("scale", format!("{s} must be positive"))),
+                Some(s) if (1e-4..=100.0).contains(&s) => [s; 3],
+                Some(s) => {
+                    return Err(r.error("scale", format!("{s} must be from 0.0001 to 100")));
+                }
                 None => r
                     .opt_array::<3>("scale_xyz", 1e-4, 100.0)?
                     .unwrap_or([1.0; 3]),
