@@ -171,14 +171,17 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check { files, format } => check_files(&files, format),
         Command::Builtins { json } => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&pile::builtins::listing_json()).expect("json")
-                );
+            let text = if json {
+                let listing = pile::builtins::listing_json();
+                format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&listing).expect("json")
+                )
             } else {
-                print!("{}", pile::builtins::listing_text());
-            }
+                pile::builtins::listing_text()
+            };
+            // A closed pipe (`pile builtins | head`) is not an error worth a panic.
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
             ExitCode::SUCCESS
         }
         Command::Run(args) => run::run(&args),
@@ -396,7 +399,7 @@ fn decide(
         eprintln!("{e}");
         ExitCode::from(2)
     })?;
-    let ctx: ContextSnapshot = serde_json::from_str(&text).map_err(|e| {
+    let ctx = ContextSnapshot::from_json(&text).map_err(|e| {
         eprintln!("error: {}: {e}", context.display());
         ExitCode::from(2)
     })?;

@@ -482,3 +482,132 @@ fn item8_sigterm_ends_the_run_with_an_interrupted_event() {
     assert_eq!(last["event"], "end", "{last}");
     assert!(last.to_string().contains("interrupted"), "{last}");
 }
+
+// ---- 5. scenes and meshes ---------------------------------------------------------------
+
+const TETRAHEDRON: &str = "mtllib m.mtl\nusemtl red\nv 0 0 0\nv 0.04 0 0\nv 0 0.04 0\nv 0 0 0.04\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+fn mesh_scene(dir: &str, obj: &str, mtl: &str, item: &str) -> PathBuf {
+    let d = scratch(dir);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("m.obj"), obj).unwrap();
+    std::fs::write(d.join("m.mtl"), mtl).unwrap();
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "name = \"mesh\"\n[pile]\ncenter = [0.0, 0.0]\nradius = 0.0\n[[item]]\nname = \"t\"\nshape = \"mesh\"\nmass = 0.05\n{item}\n"
+        ),
+    )
+    .unwrap();
+    scene
+}
+
+#[test]
+fn item5_a_short_kd_line_leaves_the_mesh_grey() {
+    let scene = mesh_scene(
+        "kd",
+        TETRAHEDRON,
+        "newmtl red\nKd 0.5 0.5\n",
+        "path = \"m.obj\"",
+    );
+    pile::robot::sim::SimRobot::from_file(&scene, None).expect("a broken MTL is not fatal");
+}
+
+#[test]
+fn item5_meshes_that_are_devices_or_not_finite_are_errors() {
+    let scene = mesh_scene("dev", TETRAHEDRON, "", "path = \"/dev/zero\"");
+    let e = pile::robot::sim::SimRobot::from_file(&scene, None)
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+    let nan = TETRAHEDRON.replace("v 0.04 0 0", "v nan 0 0");
+    let scene = mesh_scene("nan", &nan, "", "path = \"m.obj\"");
+    let e = pile::robot::sim::SimRobot::from_file(&scene, None)
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("finite"), "{e}");
+}
+
+#[test]
+fn item5_scene_values_out_of_range_are_errors() {
+    use pile::robot::sim::Scene;
+    let base = "name = \"s\"\n[pile]\ncenter = [0.0, 0.0]\nradius = 0.05\n";
+    let mesh = "[[item]]\nname = \"t\"\nshape = \"mesh\"\npath = \"m.obj\"\nmass = 0.05\n";
+    let cube = "[[item]]\nname = \"b\"\nshape = \"box\"\nsize = [0.05, 0.05, 0.05]\ncolor = [200, 50, 50]\nmass = 0.05\n";
+    for (text, expect) in [
+        (format!("{base}{mesh}scale = inf\n"), "scale"),
+        (format!("{base}{mesh}scale = 1e30\n"), "scale"),
+        (
+            format!("{base}[camera]\ndownscale = 4294967297\n{cube}"),
+            "downscale",
+        ),
+        (
+            format!("{base}{}", cube.repeat(201)),
+            "over the limit of 200",
+        ),
+        (
+            format!(
+                "name = \"a\\u001b[31mred\"\n[pile]\ncenter = [0.0, 0.0]\nradius = 0.05\n{cube}"
+            ),
+            "control",
+        ),
+        (
+            format!("{base}{cube}size = [0.05, 0.05\n"),
+            "at line 11, column 19",
+        ),
+    ] {
+        let e = Scene::parse(&text, std::path::Path::new("s.toml")).expect_err(&text);
+        assert!(e.to_string().contains(expect), "{text}\n=> {e}");
+        assert!(e.to_string().contains("s.toml"), "{e}");
+    }
+}
+
+// ---- 11. the rest -------------------------------------------------------------------------
+
+#[test]
+fn item11_pile_builtins_into_a_closed_pipe_does_not_panic() {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pile"))
+        .arg("builtins")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn item11_a_context_must_be_an_object() {
+    assert!(ContextSnapshot::from_json("[]").is_err());
+    assert!(ContextSnapshot::from_json("{\"units\": []}").is_ok());
+}
+
+#[test]
+fn item11_a_robot_config_pair_with_three_values_is_an_error() {
+    let e =
+        pile::robot::ros2::Ros2Config::from_toml("[workspace]\nx = [0.1, 0.2, 0.3]\n", "r.toml")
+            .expect_err("three values");
+    assert!(e.to_string().contains("r.toml"), "{e}");
+}
+
+#[test]
+fn item11_a_frame_with_nan_intrinsics_names_its_file() {
+    let d = scratch("nan_frame");
+    std::fs::create_dir_all(&d).unwrap();
+    image::RgbImage::from_pixel(4, 3, image::Rgb([1, 2, 3]))
+        .save(d.join("f_rgb.tiff"))
+        .unwrap();
+    image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_pixel(4, 3, image::Luma([900]))
+        .save(d.join("f_depth.tiff"))
+        .unwrap();
+    let xml = d.join("f.xml");
+    std::fs::write(&xml, "<depth><focal_length_x>525</focal_length_x><focal_length_y>525</focal_length_y><principal_point_x>nan</principal_point_x><principal_point_y>1</principal_point_y></depth>").unwrap();
+    let e = pile::perception::io::load_grabber(&xml).expect_err("NaN refused");
+    assert!(
+        e.to_string().contains("f_rgb.tiff") && e.to_string().contains("finite"),
+        "{e}"
+    );
+}

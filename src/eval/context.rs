@@ -165,6 +165,15 @@ impl HistorySnapshot {
 }
 
 impl ContextSnapshot {
+    /// Reads a context from JSON, which must be an object (serde would take `[]` too).
+    pub fn from_json(text: &str) -> Result<ContextSnapshot, String> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if !value.is_object() {
+            return Err("a context is a JSON object: {\"units\": [...], ...}".into());
+        }
+        serde_json::from_value(value).map_err(|e| e.to_string())
+    }
+
     fn unit(&self, id: UnitId) -> Option<&UnitSnapshot> {
         let index = self.index.0.get_or_init(|| {
             let mut index = std::collections::HashMap::with_capacity(self.units.len());

@@ -70,7 +70,9 @@ struct Timeouts {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WorkspaceFile {
+    #[serde(default, deserialize_with = "opt_exactly")]
     x: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "opt_exactly")]
     y: Option<[f64; 2]>,
     z_max: Option<f64>,
 }
@@ -79,9 +81,25 @@ struct WorkspaceFile {
 #[serde(deny_unknown_fields)]
 struct PoseFile {
     /// The camera optical frame's origin in the table frame, metres.
+    #[serde(deserialize_with = "exactly")]
     translation: [f64; 3],
     /// Its orientation, as ROS writes quaternions: x, y, z, w.
+    #[serde(deserialize_with = "exactly")]
     rotation_xyzw: [f64; 4],
+}
+
+/// An array of exactly `N` numbers (serde's fixed arrays let toml drop extra values).
+fn exactly<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::invalid_length(v.len(), &format!("exactly {N} numbers").as_str())
+    })
+}
+
+fn opt_exactly<'de, D: serde::Deserializer<'de>, const N: usize>(
+    d: D,
+) -> Result<Option<[f64; N]>, D::Error> {
+    exactly(d).map(Some)
 }
 
 impl Ros2Config {
