@@ -321,6 +321,88 @@ fn fuzz_robot_configs() {
     });
 }
 
+/// Image messages built field by field (sizes, steps, encodings, intrinsics chosen to
+/// disagree), besides the mutated JSON of the corpus.
+#[test]
+fn fuzz_ros2_image_fields() {
+    use pile::robot::ros2::image::{decode_depth, decode_rgb, intrinsics};
+    use pile::robot::ros2::msgs::{CameraInfo, Image};
+    let seed: serde_json::Value =
+        serde_json::from_slice(&corpus("ros2_image")[0]).expect("seed frame");
+    let info: CameraInfo = serde_json::from_value(seed["info"].clone()).unwrap();
+    let image: Image = serde_json::from_value(seed["rgb"].clone()).unwrap();
+    let number = prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(-1.0),
+        Just(0.0),
+        Just(525.0),
+        Just(1e300)
+    ];
+    let size = prop_oneof![0u32..8, Just(u32::MAX), Just(65536u32), Just(16385u32)];
+    let encoding = prop_oneof![
+        Just("rgb8"),
+        Just("bgr8"),
+        Just("32FC1"),
+        Just("16UC1"),
+        Just("mono16"),
+        Just("yuv422")
+    ];
+    let strategy = (
+        (size.clone(), size.clone(), size.clone(), size),
+        (number.clone(), number.clone(), number.clone(), number),
+        (
+            encoding,
+            any::<u8>(),
+            0u32..64,
+            prop::collection::vec(any::<u8>(), 0..512),
+        ),
+        any::<bool>(),
+    );
+    let mut runner = TestRunner::new(Config {
+        cases: cases(),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let (tried, errors) = (std::cell::Cell::new(0u64), std::cell::Cell::new(0u64));
+    runner
+        .run(
+            &strategy,
+            |((iw, ih, w, h), (fx, fy, cx, cy), (enc, big, step, data), consistent)| {
+                let mut info = info.clone();
+                (info.width, info.height) = (iw, ih);
+                (info.k[0], info.k[4], info.k[2], info.k[5]) = (fx, fy, cx, cy);
+                let mut img = image.clone();
+                (img.width, img.height, img.step, img.is_bigendian) = (w, h, step, big);
+                img.encoding = enc.to_string();
+                img.data = data;
+                if consistent && w < 64 && h < 64 {
+                    // Sizes that agree, so that decoding runs on the values.
+                    (info.width, info.height) = (w, h);
+                    img.step = w * if enc.starts_with("32") { 4 } else { 3 };
+                    img.data.resize((img.step * h) as usize, 7);
+                }
+                tried.set(tried.get() + 1);
+                let ok = match intrinsics(&info) {
+                    Ok(intr) => {
+                        let rgb = decode_rgb(&img, &intr).is_ok();
+                        decode_depth(&img, &intr).is_ok() || rgb
+                    }
+                    Err(_) => false,
+                };
+                errors.set(errors.get() + u64::from(!ok));
+                Ok(())
+            },
+        )
+        .unwrap_or_else(|e| panic!("fuzz target ros2_image_fields: {e}"));
+    eprintln!(
+        "fuzz ros2_image_fields: {} cases, {} clean errors, {} accepted, 0 panics",
+        tried.get(),
+        errors.get(),
+        tried.get() - errors.get()
+    );
+}
+
 #[test]
 fn fuzz_ros2_image_messages() {
     use pile::robot::ros2::image::{decode_depth, decode_rgb, intrinsics};

@@ -248,19 +248,16 @@ fn mtl_colours_complete(text: &str) -> bool {
     })
 }
 
+/// An OBJ's models and, unless its MTL was missing or broken, its materials.
+type Loaded = (
+    Vec<tobj::Model>,
+    Result<Vec<tobj::Material>, tobj::LoadError>,
+);
+
 /// Loads an OBJ (and its MTLs) read with [`read_mesh_file`], every vertex finite, tobj kept
 /// from taking the process down on input it does not expect. A broken MTL is an `Err` in
 /// the materials (the mesh stays grey); a broken OBJ is an error naming the file.
-fn load_obj_checked(
-    path: &Path,
-    options: &tobj::LoadOptions,
-) -> Result<
-    (
-        Vec<tobj::Model>,
-        Result<Vec<tobj::Material>, tobj::LoadError>,
-    ),
-    SimError,
-> {
+fn load_obj_checked(path: &Path, options: &tobj::LoadOptions) -> Result<Loaded, SimError> {
     let err = |problem: String| SimError::Asset {
         path: path.to_path_buf(),
         problem,
