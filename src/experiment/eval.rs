@@ -2,8 +2,6 @@
 //! episode scored by ground truth; the results feed Table II, the CSV and JSON files and the
 //! figures (see `report` and `plots`).
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -252,10 +250,12 @@ pub fn run_one(
     let result = match &options.out {
         Some(out) => {
             let path = out.join("traces").join(format!("{stem}.jsonl"));
-            let file = File::create(&path).map_err(|e| ExperimentError::io(&path, e))?;
-            let mut sink = JsonLines::new(BufWriter::new(file));
-            run(interp, &mut robot, &episode, &scene_name, &mut sink)
-                .map_err(|e| ExperimentError::io(&path, e))?
+            let file = crate::output::AtomicFile::create(&path, &[])?;
+            let mut sink = JsonLines::new(file);
+            let result = run(interp, &mut robot, &episode, &scene_name, &mut sink)
+                .map_err(|e| ExperimentError::io(&path, e))?;
+            sink.into_inner().commit()?;
+            result
         }
         None => run(
             interp,
