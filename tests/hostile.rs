@@ -109,6 +109,17 @@ fn item1_a_block_of_thousands_of_lets_is_too_deep() {
 }
 
 #[test]
+fn item1_a_flat_chain_of_200000_operators_is_too_deep_not_a_stack_overflow() {
+    for op in [" + ", " and "] {
+        let term = if op == " + " { "1" } else { "true" };
+        let chain = vec![term; 200_000].join(op);
+        let text = format!("strategy s {{ let a = {chain} {CLAUSES} }}");
+        let d = on_small_stack(move || check_source("chain.pile", &text).expect_err("rejected"));
+        assert_eq!(codes(&d), ["pile::syntax::too_deep"]);
+    }
+}
+
+#[test]
 fn item1_checking_24000_lets_takes_linear_time() {
     let mut text = String::from("strategy s {\n");
     for i in 0..24_000 {

@@ -263,6 +263,37 @@ impl Builder {
 
     fn expr(&self, pair: Pair<Rule>) -> Result2<Expr> {
         debug_assert_eq!(pair.as_rule(), Rule::expr);
+        // Each operator of a flat chain (`1 + 1 + ...`, `a.b.c...`) nests the tree one level
+        // deeper; refuse long chains before the tree is built (dropping a tree 200,000
+        // levels deep overflows the stack).
+        let too_deep = pair
+            .clone()
+            .into_inner()
+            .filter(|p| {
+                matches!(
+                    p.as_rule(),
+                    Rule::or
+                        | Rule::and
+                        | Rule::eq
+                        | Rule::ne
+                        | Rule::le
+                        | Rule::ge
+                        | Rule::lt
+                        | Rule::gt
+                        | Rule::add
+                        | Rule::sub
+                        | Rule::mul
+                        | Rule::div
+                        | Rule::field
+                )
+            })
+            .nth(super::limits::MAX_TREE_DEPTH);
+        if let Some(op) = too_deep {
+            return Err(SyntaxError::TooDeep {
+                span: self.span(&op).into(),
+                limit: super::limits::MAX_TREE_DEPTH,
+            });
+        }
         let pairs: Pairs<Rule> = pair.into_inner();
         PRATT
             .map_primary(|p| self.primary(p))
