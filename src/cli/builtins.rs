@@ -11,13 +11,16 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&pile::builtins::listing_json()).expect("json")
-        );
+    let text = if args.json {
+        let listing = pile::builtins::listing_json();
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&listing).expect("json")
+        )
     } else {
-        print!("{}", pile::builtins::listing_text());
-    }
+        pile::builtins::listing_text()
+    };
+    // A closed pipe (`pile builtins | head`) is not an error worth a panic.
+    let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
     ExitCode::SUCCESS
 }

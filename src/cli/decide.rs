@@ -40,7 +40,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         eprintln!("{e}");
         ExitCode::from(USAGE)
     })?;
-    let ctx: ContextSnapshot = serde_json::from_str(&text).map_err(|e| {
+    let ctx = ContextSnapshot::from_json(&text).map_err(|e| {
         eprintln!("error: {}: {e}", args.context.display());
         ExitCode::from(USAGE)
     })?;

@@ -97,6 +97,8 @@ fn try_eval(
     options: &EvalOptions,
     out: &Path,
 ) -> Result<(), ExperimentError> {
+    pile::framework::interrupt::install()
+        .map_err(|e| ExperimentError::BadOption(format!("signal handlers: {e}")))?;
     let started = Instant::now();
     let total = (interpreters.len() * options.scenes.len() * options.seeds.len()) as u64;
     let progress = bar(total, "episodes");
@@ -166,5 +168,13 @@ fn try_eval(
         wall / results.episodes.len().max(1) as f64,
         out.display()
     );
+    let failed = results.failed().count();
+    if failed > 0 {
+        return Err(ExperimentError::EpisodesFailed {
+            failed,
+            episodes: results.episodes.len(),
+            report: out.join("table2.md").display().to_string(),
+        });
+    }
     Ok(())
 }

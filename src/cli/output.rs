@@ -160,17 +160,8 @@ pub fn command_line() -> String {
     format!("pile {}", args.join(" "))
 }
 
-/// Creates the directory that will hold `path`.
-pub fn create_parent(path: &Path) -> std::io::Result<()> {
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir),
-        _ => Ok(()),
-    }
-}
-
-/// Writes `text` to `path`, creating its directory.
+/// Writes `text` to `path` whole or not at all, creating its directory.
 pub fn write(path: &Path, text: &str) -> Result<(), pile::experiment::ExperimentError> {
-    use pile::experiment::ExperimentError;
-    create_parent(path).map_err(|e| ExperimentError::io(path, e))?;
-    std::fs::write(path, text).map_err(|e| ExperimentError::io(path, e))
+    // A temporary file beside it, renamed when complete: a failed write leaves the old file.
+    Ok(pile::output::write_atomic(path, text.as_bytes(), &[])?)
 }

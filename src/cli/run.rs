@@ -1,8 +1,7 @@
 //! `pile run FILE --scene F`: a strategy on a simulated pile or a ROS 2 robot, end to end,
 //! with its trace, pictures and summary.
 
-use std::fs::File;
-use std::io::{self, BufWriter};
+use std::io;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -17,7 +16,7 @@ use pile::robot::ros2::{Ros2Config, Ros2Robot};
 use pile::robot::sim::{Scene, SimRobot};
 use pile::vocab::{EndReason, UnitId};
 
-use super::output::{create_parent, downscale, exit, fail, interpreter, load};
+use super::output::{downscale, exit, fail, interpreter, load};
 use super::record;
 
 /// Which robot `pile run` drives.
@@ -151,7 +150,7 @@ struct Console {
     text: bool,
     to_stderr: bool,
     bar: Option<indicatif::ProgressBar>,
-    jsonl: Option<JsonLines<BufWriter<File>>>,
+    jsonl: Option<JsonLines<pile::output::AtomicFile>>,
     /// The message of the error that ended the episode.
     error: Option<String>,
 }
@@ -209,6 +208,7 @@ pub fn run(args: &Args) -> ExitCode {
 }
 
 fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
+    pile::framework::interrupt::install().map_err(|e| fail(&format!("signal handlers: {e}")))?;
     let program = load(&args.file)?;
     let interp = interpreter(&program, &args.file, args.strategy.as_deref(), &args.set)?;
     let model = match &args.model {
@@ -221,11 +221,20 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     if let Some(m) = model {
         options.model = m;
     }
+    // Outputs are written beside their paths and renamed at the end; never over an input.
+    let inputs: Vec<&Path> = [
+        Some(args.file.as_path()),
+        args.scene.as_deref(),
+        args.robot_config.as_deref(),
+        args.model.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     let jsonl = match &args.trace {
         Some(path) => {
-            create_parent(path).map_err(|e| fail(&e))?;
-            let file = File::create(path).map_err(|e| fail(&format!("{}: {e}", path.display())))?;
-            Some(JsonLines::new(BufWriter::new(file)))
+            let file = pile::output::AtomicFile::create(path, &inputs).map_err(|e| fail(&e))?;
+            Some(JsonLines::new(file))
         }
         None => None,
     };
@@ -246,6 +255,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     };
     let mut pictures = match &args.images {
         Some(dir) => {
+            pile::output::check_target(&dir.join("final.png"), &inputs).map_err(|e| fail(&e))?;
             std::fs::create_dir_all(dir).map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
             Some(Pictures {
                 dir: dir.clone(),
@@ -270,6 +280,9 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     let result = run_episode(&interp, backend.robot(), &options, &name, &mut observers)
         .map_err(|e| fail(&format!("writing the trace: {e}")))?;
     drop(observers);
+    if let Some(jsonl) = console.jsonl.take() {
+        jsonl.into_inner().commit().map_err(|e| fail(&e))?;
+    }
     if let Some(p) = &pictures {
         if let Some(e) = &p.error {
             eprintln!("warning: pictures: {e}");
@@ -305,9 +318,11 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     if let Some(r) = recording {
         record::finish(r, Some(s.cycles))?;
     }
-    Ok(if s.end == EndReason::Error {
-        ExitCode::FAILURE
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(
+        if matches!(s.end, EndReason::Error | EndReason::Interrupted) {
+            ExitCode::FAILURE
+        } else {
+            ExitCode::SUCCESS
+        },
+    )
 }

@@ -223,6 +223,10 @@ impl Run<'_, '_> {
             if robot.elapsed() > self.options.max_robot_seconds {
                 return Ok(EndReason::TimeLimit);
             }
+            // SIGINT / SIGTERM: stop between cycles, with an `end` event in the trace.
+            if super::interrupt::requested() {
+                return Ok(EndReason::Interrupted);
+            }
             let now = self.current.take().expect("an observation");
             let next = self.cycle(cycle, &now, robot, observer);
             // A cycle that failed before observing again leaves `now` as the last observation.

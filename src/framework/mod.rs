@@ -10,6 +10,7 @@ mod context;
 pub mod cycle;
 mod episode;
 pub mod geometry;
+pub mod interrupt;
 mod observer;
 mod options;
 pub mod pictures;

@@ -125,6 +125,10 @@ symbols! {
         TimeLimit = "time_limit",
         /// A failure of perception, planning, the robot or the strategy.
         Error = "error",
+        /// SIGINT or SIGTERM: the episode stopped between cycles.
+        Interrupted = "interrupted",
+        /// The episode could not run to any end (`pile eval` records it with its error).
+        Failed = "failed",
     }
 }
 
