@@ -9,7 +9,9 @@ pub mod plots;
 pub mod report;
 pub mod roc;
 mod score;
+pub mod sequences;
 pub mod train;
+pub mod validation;
 
 pub use error::ExperimentError;
 pub use eval::{EpisodeRecord, EvalOptions, Results};
