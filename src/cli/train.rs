@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use pile::experiment::plots;
 use pile::experiment::{ExperimentError, TrainOptions, train};
 
 use super::output::{bar, command_line, cores, fail, write};
@@ -20,9 +19,28 @@ pub struct Args {
     /// Seed of the pile drops, push counts and RANSAC.
     #[arg(long, default_value_t = TrainOptions::default().seed)]
     seed: u64,
+    /// Training heaps, pushed smallest unit first (default: scenes/train_heap_*.toml).
+    #[arg(long, num_args = 1..)]
+    heaps: Vec<PathBuf>,
+    /// Validation heaps, recorded like the heaps and never fitted: the floor is chosen and
+    /// Fig. 7 drawn on them (default: scenes/val_heap_*.toml).
+    #[arg(long, num_args = 1..)]
+    validation: Vec<PathBuf>,
+    /// Train without heaps (only --scenes).
+    #[arg(long)]
+    no_heaps: bool,
     /// Push sequences per scene, each on its own drop of the pile.
     #[arg(long, default_value_t = TrainOptions::default().repeats)]
     repeats: u32,
+    /// Drops per heap (training and validation).
+    #[arg(long, default_value_t = TrainOptions::default().heap_repeats)]
+    heap_repeats: u32,
+    /// Pushes per heap drop, over all its sequences.
+    #[arg(long, default_value_t = TrainOptions::default().record.heap_pushes)]
+    heap_pushes: u32,
+    /// Candidate floors of a single push's ratio, chosen on the validation sequences.
+    #[arg(long, num_args = 1.., default_values_t = TrainOptions::default().floors)]
+    floors: Vec<f64>,
     /// A motion class with fewer pushes than this of either label is left uninformative.
     #[arg(long, default_value_t = TrainOptions::default().min_per_label)]
     min_per_label: usize,
@@ -51,17 +69,30 @@ pub fn run(args: &Args) -> ExitCode {
 }
 
 fn try_run(args: &Args) -> Result<(), ExperimentError> {
+    let defaults = TrainOptions::default();
     let mut options = TrainOptions {
         seed: args.seed,
         repeats: args.repeats,
+        heap_repeats: args.heap_repeats,
         threshold: args.threshold,
         min_per_label: args.min_per_label,
-        downscale: args.downscale,
+        floors: args.floors.clone(),
         jobs: args.jobs.unwrap_or_else(cores),
-        ..TrainOptions::default()
+        ..defaults
     };
+    options.record.downscale = args.downscale;
+    options.record.heap_pushes = args.heap_pushes;
     if !args.scenes.is_empty() {
         options.scenes = args.scenes.clone();
+    }
+    if !args.heaps.is_empty() {
+        options.heaps = args.heaps.clone();
+    }
+    if args.no_heaps {
+        options.heaps.clear();
+    }
+    if !args.validation.is_empty() {
+        options.validation = args.validation.clone();
     }
     if let Some(d) = args.downscale
         && ![1, 2, 4].contains(&d)
@@ -71,57 +102,35 @@ fn try_run(args: &Args) -> Result<(), ExperimentError> {
         ));
     }
     let started = Instant::now();
-    let total = options.scenes.len() as u64 * u64::from(options.repeats);
-    let progress = bar(total, "sequences");
+    let total = (options.scenes.len() as u64) * u64::from(options.repeats)
+        + ((options.heaps.len() + options.validation.len()) as u64)
+            * u64::from(options.heap_repeats);
+    let progress = bar(total, "drops");
     let training = train::train(&options, &|s| {
         progress.inc(1);
-        progress.set_message(format!(
-            "{} seed {}: {} items, {} pushes with evidence",
-            s.scene,
-            s.seed,
-            s.items,
-            s.samples.len()
-        ));
+        if let Some(first) = s.first() {
+            progress.set_message(format!(
+                "{} seed {}: {} sequences, {} pushes with evidence",
+                first.scene,
+                first.seed,
+                s.len(),
+                s.iter().map(|s| s.samples.len()).sum::<usize>()
+            ));
+        }
     });
     progress.finish_and_clear();
     let training = training?;
     write(&args.out, &training.model_file(&command_line()))?;
     println!(
-        "{}: {} sequences, {} pushes with evidence, in {:.1} s",
+        "{}: {} training and {} validation sequences, in {:.1} s",
         args.out.display(),
         training.sequences.len(),
-        training
-            .sequences
-            .iter()
-            .map(|s| s.samples.len())
-            .sum::<usize>(),
+        training.validation.len(),
         started.elapsed().as_secs_f64()
     );
-    for c in &training.curves {
-        println!(
-            "  {} push{}: {:>2} sequences  AUC {:.3}  at r = {}: TPR {:.2} FPR {:.2}",
-            c.pushes,
-            if c.pushes == 1 { " " } else { "es" },
-            c.examples.len(),
-            c.auc,
-            options.threshold,
-            c.at_threshold.true_positive_rate,
-            c.at_threshold.false_positive_rate
-        );
-    }
+    print!("{}", training.summary());
     if let Some(dir) = &args.plots {
-        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
-        let mut written = Vec::new();
-        written.extend(plots::roc_curves(
-            &training.curves,
-            options.threshold,
-            &dir.join("roc"),
-        )?);
-        written.extend(plots::histograms(&training.model, &dir.join("histograms"))?);
-        let seq = dir.join("sequences.json");
-        write(&seq, &training.sequences_json())?;
-        written.push(seq);
-        for p in written {
+        for p in training.write_plots(dir)? {
             println!("wrote {}", p.display());
         }
     }

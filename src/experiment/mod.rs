@@ -11,6 +11,7 @@ pub mod roc;
 mod score;
 pub mod sequences;
 pub mod train;
+mod train_output;
 pub mod validation;
 
 pub use error::ExperimentError;

@@ -88,18 +88,36 @@ pub fn roc_curves(
     threshold: f64,
     base: &Path,
 ) -> Result<[PathBuf; 2], ExperimentError> {
-    both!(base, (640, 520), |root| draw_roc(root, curves, threshold))
+    roc_curves_of(curves, threshold, "", base)
+}
+
+/// [`roc_curves`] of one set of sequences, named in the caption (`"validation"`).
+pub fn roc_curves_of(
+    curves: &[Curve],
+    threshold: f64,
+    set: &str,
+    base: &Path,
+) -> Result<[PathBuf; 2], ExperimentError> {
+    both!(base, (640, 520), |root| draw_roc(
+        root, curves, threshold, set
+    ))
 }
 
 fn draw_roc<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     curves: &[Curve],
     threshold: f64,
+    set: &str,
 ) -> Drawn {
     root.fill(&WHITE).map_err(err)?;
+    let set = if set.is_empty() {
+        String::new()
+    } else {
+        format!(", {set}")
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            format!("Singulation detection (cumulative ratio > {threshold})"),
+            format!("Singulation detection (cumulative ratio > {threshold}{set})"),
             (FONT, 20),
         )
         .margin(12)

@@ -32,6 +32,10 @@ pub const MOVED_TRANSLATION: f64 = 0.003;
 /// ... or it turned this much (degrees).
 pub const MOVED_ROTATION_DEG: f64 = 2.0;
 
+/// A heap's sequence moves on to the next unit after this many pushes in a row without
+/// evidence (nothing moved, or no candidate motion), rather than spend the drop's budget.
+pub const NO_EVIDENCE_RUN: u32 = 3;
+
 /// Which unit a sequence pushes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -84,6 +88,8 @@ pub enum SequenceEnd {
     Unlabelled(String),
     /// A push's label differed from the sequence's first.
     LabelChanged(String),
+    /// [`NO_EVIDENCE_RUN`] pushes in a row gave no evidence.
+    NoEvidence(String),
     /// The planner or the robot could not push (the message says why).
     Stopped(String),
 }
@@ -122,6 +128,8 @@ pub struct Sequence {
     pub made: u32,
     /// Pushes that moved nothing (no evidence).
     pub unmoved: u32,
+    /// Pushes that moved the target without evidence (no candidate motion).
+    pub no_evidence: u32,
     /// Labelled pushes with evidence, in order, all with the same label.
     pub samples: Vec<PushSample>,
     /// Why it ended.
@@ -198,10 +206,12 @@ pub fn record_on(
             planned: per_target.min(budget - spent),
             made: 0,
             unmoved: 0,
+            no_evidence: 0,
             samples: Vec::new(),
             end: SequenceEnd::Complete,
         };
         let mut first: Option<bool> = None;
+        let mut run = 0;
         for k in 0..sequence.planned {
             // The last observation is `now`: its instance image is the ground truth of the
             // target's pixels before this push.
@@ -232,8 +242,18 @@ pub fn record_on(
                 Topology::Matched { after } => {
                     target = *after;
                     let (Some(best), Some(t)) = (evidence.best(), evidence.translation()) else {
+                        sequence.no_evidence += 1;
+                        run += 1;
+                        if pick == Pick::Smallest && run >= NO_EVIDENCE_RUN {
+                            sequence.end = SequenceEnd::NoEvidence(format!(
+                                "{run} pushes in a row, to push {}",
+                                k + 1
+                            ));
+                            break;
+                        }
                         continue;
                     };
+                    run = 0;
                     let Some(single) = label(items.len(), moved) else {
                         sequence.end = SequenceEnd::Unlabelled(format!(
                             "{} item(s) in the target's pixels, moved: {moved}, at push {}",
@@ -265,6 +285,14 @@ pub fn record_on(
                 Topology::Unmoved { after } => {
                     sequence.unmoved += 1;
                     target = *after;
+                    run += 1;
+                    if pick == Pick::Smallest && run >= NO_EVIDENCE_RUN {
+                        sequence.end = SequenceEnd::NoEvidence(format!(
+                            "{run} pushes in a row, to push {}",
+                            k + 1
+                        ));
+                        break;
+                    }
                 }
                 other => {
                     sequence.end = SequenceEnd::TopologyChange(format!(
@@ -294,6 +322,7 @@ pub fn record_on(
             planned: 0,
             made: 0,
             unmoved: 0,
+            no_evidence: 0,
             samples: Vec::new(),
             end: SequenceEnd::Stopped("the pile shows no spatial unit".into()),
         });

@@ -152,6 +152,7 @@ mod tests {
             planned: fractions.len() as u32,
             made: fractions.len() as u32,
             unmoved: 0,
+            no_evidence: 0,
             samples: fractions
                 .iter()
                 .map(|&f| PushSample {

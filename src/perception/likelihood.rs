@@ -69,18 +69,43 @@ pub struct TrainingRecord {
     pub command: String,
     /// Its seed.
     pub seed: u64,
-    /// The training scene files.
+    /// The training pile files (pushed on their largest unit).
     pub scenes: Vec<String>,
-    /// Push sequences recorded.
+    /// The training heap files (pushed smallest unit first).
+    #[serde(default)]
+    pub heaps: Vec<String>,
+    /// The validation heap files: recorded like the heaps, never fitted.
+    #[serde(default)]
+    pub validation: Vec<String>,
+    /// Push sequences recorded for the fit.
     pub sequences: u32,
     /// Pushes with evidence the histograms were fitted from.
     pub pushes: u32,
     /// How many of them were on single items.
     pub single_pushes: u32,
+    /// Validation sequences.
+    #[serde(default)]
+    pub validation_sequences: u32,
+    /// Validation pushes with evidence.
+    #[serde(default)]
+    pub validation_pushes: u32,
+    /// How many of them were on single items.
+    #[serde(default)]
+    pub validation_single_pushes: u32,
     /// The decision threshold marked on the ROC curves.
     pub threshold: f64,
-    /// Area under the ROC curve of the cumulative ratio after 1, 2, ... pushes.
+    /// Area under the ROC curve of the cumulative ratio after 1, 2, ... pushes, on the
+    /// training sequences.
     pub auc: Vec<f64>,
+    /// The same on the validation sequences.
+    #[serde(default)]
+    pub validation_auc: Vec<f64>,
+    /// Candidate floors of a push's ratio; the chosen one is `ratio_min`.
+    #[serde(default)]
+    pub floors: Vec<f64>,
+    /// Each candidate's mean validation AUC over 1, 2, ... pushes.
+    #[serde(default)]
+    pub floor_mean_auc: Vec<f64>,
 }
 
 /// One labelled training push: motion magnitude, match fraction, single item or not.
