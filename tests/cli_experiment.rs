@@ -179,9 +179,17 @@ fn train_fits_a_model_that_records_how_it_was_made_and_draws_fig7() {
             "train".to_string(),
             "--scenes".into(),
             "scenes/train_single_1.toml".into(),
-            "scenes/train_multi_1.toml".into(),
+            "scenes/train_multi_2.toml".into(),
             "--repeats".into(),
             "2".into(),
+            "--heaps".into(),
+            "scenes/train_heap_5.toml".into(),
+            "--validation".into(),
+            "scenes/val_heap_1.toml".into(),
+            "--heap-repeats".into(),
+            "1".into(),
+            "--heap-pushes".into(),
+            "8".into(),
             "--seed".into(),
             "7".into(),
             "--downscale".into(),
@@ -206,21 +214,33 @@ fn train_fits_a_model_that_records_how_it_was_made_and_draws_fig7() {
         "{}",
         record.command
     );
-    assert_eq!((record.seed, record.sequences), (7, 4));
+    assert_eq!(record.seed, 7);
+    // Two drops of each pile (one sequence each) and the heap's sequences.
+    assert!(record.sequences > 4, "{record:?}");
     assert!(record.pushes > record.single_pushes && record.single_pushes > 0);
     assert_eq!(record.auc.len(), 5);
+    assert_eq!(record.heaps, ["scenes/train_heap_5.toml"]);
+    assert_eq!(record.validation, ["scenes/val_heap_1.toml"]);
+    assert!(record.validation_sequences > 0 && record.validation_pushes > 0);
+    assert_eq!(record.validation_auc.len(), 5);
+    assert_eq!(record.floors, [0.2, 0.3, 0.5]);
+    assert!(record.floors.contains(&model.ratio_min));
+    assert!(stdout.contains("ROC on validation"), "{stdout}");
     let text = std::fs::read_to_string(&model_path).unwrap();
     assert!(text.starts_with("# Likelihood model"), "{text}");
     // Single items match their moved selves better than multi-item piles do.
     assert!(model.ratio_of(0.02, 0.97) > model.ratio_of(0.02, 0.55));
     assert_eq!(png_size(&plots.join("roc.png")), (640, 520));
+    assert_eq!(png_size(&plots.join("roc_training.png")), (640, 520));
     assert_eq!(png_size(&plots.join("histograms.png")), (900, 420));
     let svg = std::fs::read_to_string(plots.join("roc.svg")).unwrap();
-    assert!(svg.contains("AUC"));
+    assert!(svg.contains("AUC") && svg.contains("validation"));
     let sequences: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(plots.join("sequences.json")).unwrap())
             .unwrap();
-    assert_eq!(sequences.as_array().unwrap().len(), 4);
+    let count = |set: &str| sequences[set].as_array().unwrap().len();
+    assert_eq!(count("training") as u32, record.sequences);
+    assert_eq!(count("validation") as u32, record.validation_sequences);
     // One job or two: the same seed gives the same model, byte for byte.
     let again = dir.join("again.toml");
     let second = args(&again, "1");
@@ -242,6 +262,13 @@ fn train_without_multi_item_piles_says_what_is_missing() {
         "train",
         "--scenes",
         "scenes/train_single_1.toml",
+        "--no-heaps",
+        "--validation",
+        "scenes/val_heap_1.toml",
+        "--heap-repeats",
+        "1",
+        "--heap-pushes",
+        "2",
         "--repeats",
         "1",
         "--downscale",
