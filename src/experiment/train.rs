@@ -143,6 +143,9 @@ pub struct Training {
     pub options: TrainOptions,
 }
 
+/// A loaded scene and the file it came from.
+type NamedScene = (Scene, String);
+
 /// One drop to record: scene index, repeat, how to pick, validation or not.
 #[derive(Debug, Clone, Copy)]
 struct Job {
@@ -271,7 +274,7 @@ pub fn train(
 
 /// Every drop to record, and the scenes loaded (with their file names) before any work
 /// starts, so that a bad file fails at once.
-fn plan_jobs(options: &TrainOptions) -> Result<(Vec<Job>, Vec<(Scene, String)>), ExperimentError> {
+fn plan_jobs(options: &TrainOptions) -> Result<(Vec<Job>, Vec<NamedScene>), ExperimentError> {
     let mut jobs = Vec::new();
     let mut scenes = Vec::new();
     for (paths, pick, validation, repeats) in [
