@@ -70,14 +70,25 @@ impl Training {
             }
         }
         let m = &self.model;
-        let _ = writeln!(out, "ratio per bin (floored at {}):", m.ratio_min);
-        for (class, t) in [("small", 0.0), ("large", 1.0)] {
-            let ratios: Vec<String> = m
+        let _ = writeln!(
+            out,
+            "ratio per bin, as fitted and as used (floored at {}, capped at {}):",
+            m.ratio_min, m.ratio_max
+        );
+        for (class, h, t) in [("small", &m.small, 0.0), ("large", &m.large, 1.0)] {
+            let fitted: Vec<String> = h
+                .single
+                .iter()
+                .zip(&h.multiple)
+                .map(|(s, m)| format!("{:.2}", s / m))
+                .collect();
+            let used: Vec<String> = m
                 .edges
                 .windows(2)
                 .map(|w| format!("{:.2}", m.ratio_of(t, (w[0] + w[1]) / 2.0)))
                 .collect();
-            let _ = writeln!(out, "  {class}: {}", ratios.join(" "));
+            let _ = writeln!(out, "  {class} fitted: {}", fitted.join(" "));
+            let _ = writeln!(out, "  {class} used:   {}", used.join(" "));
         }
         let _ = writeln!(out, "  edges: {:?}", m.edges);
         out
