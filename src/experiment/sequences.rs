@@ -1,5 +1,6 @@
 //! Recording push sequences for training (paper Sec. V-D) through the loop's own stages
-//! (observe, plan, push, evaluate), every push labelled by ground truth.
+//! (`framework::cycle`: observe, plan_push, push, evaluate_push), every push labelled by
+//! ground truth.
 //!
 //! Two ways of choosing what to push:
 //! - [`Pick::Largest`]: the paper's procedure on the small training piles: one sequence on
@@ -388,24 +389,16 @@ pub fn mix(seed: u64, index: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The loop's stages as training calls them.
+/// The loop's stages (`framework::cycle`) as training calls them.
 mod stages {
     use super::ExperimentError;
-    use crate::eval::{Direction, PushAction, UnitId as EvalUnitId};
-    use crate::framework::state::{bounds, crop, footprint, heights, other_footprints};
-    use crate::observation::Observation;
-    use crate::perception::{
-        EvaluateParams, Evidence, SceneState, SegmentParams, Target, Topology, UnitId, View,
-        evaluate, segment,
-    };
-    use crate::planning::{Footprint, PushPlanner};
+    use crate::eval::PushAction;
+    use crate::framework::{Perceived, StageError, cycle};
+    use crate::perception::{EvaluateParams, Evidence, SegmentParams, Topology};
+    use crate::planning::PushPlanner;
+    use crate::robot::Robot;
     use crate::robot::sim::SimRobot;
-    use crate::robot::{PushCommand, Robot};
-
-    pub struct Perceived {
-        pub observation: Observation,
-        pub scene: SceneState,
-    }
+    use crate::vocab::{Direction, PerceptionKind, UnitId};
 
     pub struct Stages {
         segment: SegmentParams,
@@ -428,11 +421,11 @@ mod stages {
         }
 
         pub fn observe(&self, robot: &mut SimRobot) -> Result<Perceived, ExperimentError> {
-            let observation = robot.observe()?;
-            let mut params = self.segment.clone();
-            params.workspace = Some(crop(&robot.workspace()));
-            let scene = segment(&observation, &params)?;
-            Ok(Perceived { observation, scene })
+            cycle::observe(robot, &self.segment, &mut ()).map_err(|e| match e {
+                StageError::Robot(e) => e.into(),
+                StageError::Perception(e) => e.into(),
+                StageError::Plan(e) => ExperimentError::BadOption(e.to_string()),
+            })
         }
 
         pub fn plan_and_push(
@@ -442,34 +435,16 @@ mod stages {
             target: UnitId,
             seed: u64,
         ) -> Result<(), String> {
-            let units = &now.scene;
-            let unit = units.unit(target).expect("the target is a unit");
-            let others = other_footprints(units, target);
-            let others: Vec<&Footprint> = others.iter().collect();
             let action = PushAction {
-                unit: EvalUnitId(target.0),
+                unit: target,
                 max_length: self.max_push,
                 direction: Direction::Away,
                 height: 0.02,
             };
-            let plan = self
-                .planner
-                .plan(
-                    &footprint(unit),
-                    heights(unit),
-                    &others,
-                    &bounds(&robot.workspace()),
-                    &action,
-                    seed,
-                )
+            let workspace = robot.workspace();
+            let plan = cycle::plan_push(&self.planner, &now.scene, target, &action, &workspace, seed)
                 .map_err(|e| e.to_string())?;
-            let command = PushCommand {
-                start: plan.start,
-                direction: plan.direction,
-                length: plan.length,
-                height: plan.height,
-            };
-            robot.push(&command).map(|_| ()).map_err(|e| e.to_string())
+            cycle::push(robot, &plan, &mut ()).map_err(|e| e.to_string())
         }
 
         pub fn evaluate(
@@ -478,28 +453,19 @@ mod stages {
             after: &Perceived,
             target: UnitId,
         ) -> Result<Evidence, ExperimentError> {
-            Ok(evaluate(
-                View {
-                    observation: &before.observation,
-                    scene: &before.scene,
-                },
-                View {
-                    observation: &after.observation,
-                    scene: &after.scene,
-                },
-                Target::Unit(target),
+            Ok(cycle::evaluate_push(
+                before,
+                after,
+                target,
+                PerceptionKind::Sparse,
                 &self.evaluate,
+                &mut (),
             )?)
         }
     }
 
-    pub fn topology_word(t: &Topology) -> &'static str {
-        match t {
-            Topology::Split { .. } => "split",
-            Topology::Merged { .. } => "merged",
-            Topology::Vanished => "vanished",
-            Topology::Matched { .. } | Topology::Unmoved { .. } | Topology::Scene => "matched",
-        }
+    pub fn topology_word(t: &Topology) -> String {
+        t.symbol().to_string()
     }
 }
 
