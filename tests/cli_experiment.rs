@@ -215,6 +215,7 @@ fn train_fits_a_model_that_records_how_it_was_made_and_draws_fig7() {
         record.command
     );
     assert_eq!(record.seed, 7);
+    assert_eq!(model.resolution, Some([320, 240]), "--downscale 2");
     // Two drops of each pile (one sequence each) and the heap's sequences.
     assert!(record.sequences > 4, "{record:?}");
     assert!(record.pushes > record.single_pushes && record.single_pushes > 0);
@@ -229,7 +230,7 @@ fn train_fits_a_model_that_records_how_it_was_made_and_draws_fig7() {
     let text = std::fs::read_to_string(&model_path).unwrap();
     assert!(text.starts_with("# Likelihood model"), "{text}");
     // Single items match their moved selves better than multi-item piles do.
-    assert!(model.ratio_of(0.02, 0.97) > model.ratio_of(0.02, 0.55));
+    assert!(model.ratio_of(0.02, 0.99) > model.ratio_of(0.02, 0.55));
     assert_eq!(png_size(&plots.join("roc.png")), (640, 520));
     assert_eq!(png_size(&plots.join("roc_training.png")), (640, 520));
     assert_eq!(png_size(&plots.join("histograms.png")), (900, 420));

@@ -219,6 +219,9 @@ pub fn train(
         options.smoothing,
         options.ratio_clamp,
     )?;
+    // Every drop is rendered at the scenes' 640 x 480 divided by the downscale.
+    let d = options.record.downscale.unwrap_or(1).max(1);
+    model.resolution = Some([640 / d, 480 / d]);
     let uninformative = model.uninformative_below(&pushes, options.min_per_label);
     let floors = match super::validation::choose_floor(
         &model,
