@@ -9,7 +9,10 @@ pub mod plots;
 pub mod report;
 pub mod roc;
 mod score;
+pub mod sequences;
 pub mod train;
+mod train_output;
+pub mod validation;
 
 pub use error::ExperimentError;
 pub use eval::{EpisodeRecord, EvalOptions, Results};
