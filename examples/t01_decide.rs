@@ -40,6 +40,8 @@ impl DecisionContext for Toy {
                 .map(|(_, a)| a * 1e-4),
             UnitAttr::Pushes => Some(if tracked { f64::from(self.pushes) } else { 0.0 }),
             UnitAttr::Ratio => Some(if tracked { self.ratio } else { 1.0 }),
+            // This toy never gives up on a unit.
+            UnitAttr::GivenUp => Some(0.0),
             _ => None,
         }
     }

@@ -289,7 +289,7 @@ fn item9_likelihood_models_are_checked_field_by_field() {
     let good = include_str!("../models/likelihood.toml");
     pile::perception::LikelihoodModel::from_toml(good).expect("shipped");
     let cases = [
-        good.replacen("ratio_min = 0.05", "ratio_min = 0.05\nratio_mxa = 3", 1),
+        good.replacen("\nratio_min = ", "\nratio_mxa = 3\nratio_min = ", 1),
         good.replacen("small_motion_max = 0.01", "small_motion_max = nan", 1),
         good.replacen("small_motion_max = 0.01", "small_motion_max = -0.01", 1),
         good.replacen("edges = [0.0,", "edges = [-0.5,", 1),

@@ -55,6 +55,9 @@ fn contexts() -> Vec<ContextSnapshot> {
         grasps: 0,
         pushes_since_grasp: None,
         ratio: Some(0.5),
+        given_up: id == 2,
+        unmoved: 0,
+        last_match: None,
     };
     vec![
         ContextSnapshot::default(),

@@ -96,6 +96,19 @@ pub enum UnitAttr {
     PushesSinceGrasp,
     /// Cumulative likelihood ratio of singulation.
     Ratio,
+    /// Whether the strategy gave up on it as a target.
+    GivenUp,
+    /// Pushes in a row that left it where it was.
+    Unmoved,
+    /// Match fraction of its last push with evidence.
+    LastMatch,
+}
+
+impl UnitAttr {
+    /// Whether the field is a bool (the context answers 0 or 1).
+    pub fn is_bool(self) -> bool {
+        self == UnitAttr::GivenUp
+    }
 }
 
 /// Fields of `last`.
@@ -176,10 +189,13 @@ pub const ATTRS: &[AttrSpec] = attrs![
     Type::Unit, "y", Attr::Unit(UnitAttr::Y), Type::Length, false, "Centroid y in the table frame.";
     Type::Unit, "points", Attr::Unit(UnitAttr::Points), Type::Count, false, "Number of cloud points in the unit.";
     Type::Unit, "clearance", Attr::Unit(UnitAttr::Clearance), Type::Length, false, "Gap between its footprint and the nearest other unit's (very large when alone).";
-    Type::Unit, "pushes", Attr::Unit(UnitAttr::Pushes), Type::Count, false, "Pushes on this unit since it became the target (0 for other units).";
-    Type::Unit, "grasps", Attr::Unit(UnitAttr::Grasps), Type::Count, false, "Grasp attempts on this unit since it became the target.";
+    Type::Unit, "pushes", Attr::Unit(UnitAttr::Pushes), Type::Count, false, "Pushes on this unit since it was last selected as the target (remembered while the loop can follow the unit; 0 for a unit never pushed).";
+    Type::Unit, "grasps", Attr::Unit(UnitAttr::Grasps), Type::Count, false, "Grasp attempts on this unit since it was last selected as the target.";
     Type::Unit, "pushes_since_grasp", Attr::Unit(UnitAttr::PushesSinceGrasp), Type::Count, false, "Pushes on it since its last grasp attempt (all its pushes if none).";
-    Type::Unit, "ratio", Attr::Unit(UnitAttr::Ratio), Type::Number, true, "Cumulative likelihood ratio P(single)/P(multiple) over its pushes (1 without evidence).";
+    Type::Unit, "ratio", Attr::Unit(UnitAttr::Ratio), Type::Number, true, "Cumulative likelihood ratio P(single)/P(multiple) over its pushes since it was last selected (1 without evidence).";
+    Type::Unit, "given_up", Attr::Unit(UnitAttr::GivenUp), Type::Bool, false, "Whether the strategy gave up on this unit as a target (`keep target when` turned false) since the loop began to follow it. A split or merge starts a unit's memory afresh.";
+    Type::Unit, "unmoved", Attr::Unit(UnitAttr::Unmoved), Type::Count, false, "Pushes in a row that left this unit where it was.";
+    Type::Unit, "last_match", Attr::Unit(UnitAttr::LastMatch), Type::Number, true, "Dense match fraction of the last push on this unit that gave evidence (0 without).";
     Type::Last, "action", Attr::Last(LastAttr::Action), Type::Symbol(Family::ActionKind), false, "The last action: none (first cycle), push or grasp.";
     Type::Last, "topology", Attr::Last(LastAttr::Topology), Type::Symbol(Family::Topology), false, "What it did to the target's unit: matched, vanished, split, merged or reset.";
     Type::Last, "matched", Attr::Last(LastAttr::Matched), Type::Bool, false, "Whether the target's unit was matched in the new observation.";

@@ -46,6 +46,11 @@ pub struct UnitSnapshot {
     pub grasps: u32,
     pub pushes_since_grasp: Option<u32>,
     pub ratio: Option<f64>,
+    #[serde(default)]
+    pub given_up: bool,
+    #[serde(default)]
+    pub unmoved: u32,
+    pub last_match: Option<f64>,
 }
 
 /// The last action's result as plain data (defaults: the first cycle, nothing happened).
@@ -208,6 +213,9 @@ impl DecisionContext for ContextSnapshot {
             UnitAttr::Grasps => Some(f64::from(u.grasps)),
             UnitAttr::PushesSinceGrasp => Some(f64::from(u.pushes_since_grasp.unwrap_or(u.pushes))),
             UnitAttr::Ratio => Some(u.ratio.unwrap_or(1.0)),
+            UnitAttr::GivenUp => Some(f64::from(u8::from(u.given_up))),
+            UnitAttr::Unmoved => Some(f64::from(u.unmoved)),
+            UnitAttr::LastMatch => Some(u.last_match.unwrap_or(0.0)),
         }
     }
 

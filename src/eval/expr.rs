@@ -238,7 +238,11 @@ impl Eval<'_, '_> {
                         span,
                     })
                 })?;
-                Ok(Value::Number(value))
+                Ok(if a.is_bool() {
+                    Value::Bool(value != 0.0)
+                } else {
+                    Value::Number(value)
+                })
             }
             _ => unreachable!("not a value field: {attr:?}"),
         }

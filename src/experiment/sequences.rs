@@ -442,9 +442,16 @@ mod stages {
                 height: 0.02,
             };
             let workspace = robot.workspace();
-            let plan =
-                cycle::plan_push(&self.planner, &now.scene, target, &action, &workspace, seed)
-                    .map_err(|e| e.to_string())?;
+            let plan = cycle::plan_push(
+                &self.planner,
+                &now.scene,
+                target,
+                &action,
+                &workspace,
+                seed,
+                0,
+            )
+            .map_err(|e| e.to_string())?;
             cycle::push(robot, &plan, &mut ()).map_err(|e| e.to_string())
         }
 

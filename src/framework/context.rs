@@ -11,7 +11,7 @@ use crate::planning::geometry::moments;
 use crate::vocab::UnitId;
 
 use super::geometry::footprint;
-use super::state::{History, Last, Tracked};
+use super::state::LoopState;
 
 /// Extents of a footprint along and across its principal axis: (length, width).
 fn extents(f: &Footprint) -> (f64, f64) {
@@ -72,20 +72,13 @@ struct UnitFacts {
 pub struct LoopContext<'a> {
     scene: &'a SceneState,
     facts: Vec<UnitFacts>,
-    tracked: Option<&'a Tracked>,
-    last: &'a Last,
-    history: &'a History,
+    state: &'a LoopState,
     left_out: Vec<UnitId>,
 }
 
 impl<'a> LoopContext<'a> {
-    /// The context for one decision.
-    pub fn new(
-        scene: &'a SceneState,
-        tracked: Option<&'a Tracked>,
-        last: &'a Last,
-        history: &'a History,
-    ) -> LoopContext<'a> {
+    /// The context for one decision on `scene`.
+    pub fn new(scene: &'a SceneState, state: &'a LoopState) -> LoopContext<'a> {
         let prints: Vec<Footprint> = scene.units.iter().map(footprint).collect();
         let facts = prints
             .iter()
@@ -108,18 +101,9 @@ impl<'a> LoopContext<'a> {
         LoopContext {
             scene,
             facts,
-            tracked,
-            last,
-            history,
-            left_out: Vec::new(),
+            state,
+            left_out: state.unreachable.iter().copied().collect(),
         }
-    }
-
-    /// The same context without these units: the strategy does not see them (units the
-    /// robot cannot act on in this observation).
-    pub fn without(mut self, units: impl IntoIterator<Item = UnitId>) -> Self {
-        self.left_out = units.into_iter().collect();
-        self
     }
 
     fn index(&self, unit: UnitId) -> Option<usize> {
@@ -140,7 +124,7 @@ impl DecisionContext for LoopContext<'_> {
     fn unit_field(&self, unit: UnitId, attr: UnitAttr) -> Option<f64> {
         let i = self.index(unit)?;
         let (u, facts) = (&self.scene.units[i], &self.facts[i]);
-        let tracked = self.tracked.filter(|t| t.unit == unit);
+        let m = self.state.memory.get(unit);
         Some(match attr {
             UnitAttr::Id => f64::from(unit.0),
             UnitAttr::Area => u.footprint_area,
@@ -151,22 +135,25 @@ impl DecisionContext for LoopContext<'_> {
             UnitAttr::Y => u.centroid.y,
             UnitAttr::Points => u.point_count() as f64,
             UnitAttr::Clearance => facts.clearance,
-            UnitAttr::Pushes => tracked.map_or(0.0, |t| f64::from(t.pushes)),
-            UnitAttr::Grasps => tracked.map_or(0.0, |t| f64::from(t.grasps)),
-            UnitAttr::PushesSinceGrasp => tracked.map_or(0.0, |t| f64::from(t.pushes_since_grasp)),
-            UnitAttr::Ratio => tracked.map_or(1.0, |t| t.ratio.ratio),
+            UnitAttr::Pushes => f64::from(m.pushes),
+            UnitAttr::Grasps => f64::from(m.grasps),
+            UnitAttr::PushesSinceGrasp => f64::from(m.pushes_since_grasp),
+            UnitAttr::Ratio => m.ratio.ratio,
+            UnitAttr::GivenUp => f64::from(u8::from(m.given_up)),
+            UnitAttr::Unmoved => f64::from(m.unmoved),
+            UnitAttr::LastMatch => m.last_match,
         })
     }
 
     fn last_target(&self) -> Option<UnitId> {
-        self.tracked.map(|t| t.unit)
+        self.state.target
     }
 
     fn last(&self, attr: LastAttr) -> Option<Value> {
-        self.last.value(attr)
+        self.state.last.value(attr)
     }
 
     fn history(&self, attr: HistoryAttr) -> Option<f64> {
-        Some(self.history.value(attr))
+        Some(self.state.history.value(attr))
     }
 }

@@ -146,13 +146,14 @@ pub fn decide(
     observer: &mut dyn Observer,
 ) -> Result<Decision, RuntimeError> {
     timed(observer, Stage::Decide, || {
-        let ctx = LoopContext::new(scene, state.tracked.as_ref(), &state.last, &state.history)
-            .without(state.unreachable.iter().copied());
+        let ctx = LoopContext::new(scene, state);
         interp.decide(&ctx)
     })
 }
 
-/// Plan a push of `target` away from the other units, inside `workspace`.
+/// Plan a push of `target` away from the other units, inside `workspace`. `retry` counts the
+/// pushes in a row that left the target where it was: such a push is not repeated as it was
+/// (see [`PushPlanner::plan_retry`]).
 pub fn plan_push(
     planner: &PushPlanner,
     scene: &SceneState,
@@ -160,19 +161,21 @@ pub fn plan_push(
     push: &PushAction,
     workspace: &Workspace,
     seed: u64,
+    retry: u32,
 ) -> Result<PushPlan, PlanError> {
     let unit = scene
         .unit(target)
         .expect("the strategy chose a unit of the scene");
     let others = other_footprints(scene, target);
     let others: Vec<&Footprint> = others.iter().collect();
-    planner.plan(
+    planner.plan_retry(
         &footprint(unit),
         heights(unit),
         &others,
         &bounds(workspace),
         push,
         seed,
+        retry,
     )
 }
 

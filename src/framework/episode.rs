@@ -298,29 +298,31 @@ impl Run<'_, '_> {
             Action::Push(push) => {
                 let seed = o.seed ^ (u64::from(cycle) << 32);
                 let workspace = robot.workspace();
-                let plan =
-                    match cycle::plan_push(&o.push, &now.scene, target, &push, &workspace, seed) {
-                        Ok(plan) => plan,
-                        Err(e @ PlanError::NoFeasiblePush { .. }) => {
-                            // No push of this unit stays in the workspace (a unit at its edge): the
-                            // strategy decides again without it until the scene changes.
-                            let act = ActRow::Skip {
-                                unit: target,
-                                reason: e.to_string(),
-                            };
-                            record(
-                                observer,
-                                Event::Act {
-                                    cycle,
-                                    confident,
-                                    act,
-                                },
-                            )?;
-                            self.state.unreachable(target);
-                            return Ok(Step::Again);
-                        }
-                        Err(e) => return Err(e.into()),
-                    };
+                let retry = self.state.memory.get(target).unmoved;
+                let plan = match cycle::plan_push(
+                    &o.push, &now.scene, target, &push, &workspace, seed, retry,
+                ) {
+                    Ok(plan) => plan,
+                    Err(e @ PlanError::NoFeasiblePush { .. }) => {
+                        // No push of this unit stays in the workspace (a unit at its edge): the
+                        // strategy decides again without it until the scene changes.
+                        let act = ActRow::Skip {
+                            unit: target,
+                            reason: e.to_string(),
+                        };
+                        record(
+                            observer,
+                            Event::Act {
+                                cycle,
+                                confident,
+                                act,
+                            },
+                        )?;
+                        self.state.unreachable(target);
+                        return Ok(Step::Again);
+                    }
+                    Err(e) => return Err(e.into()),
+                };
                 let planned = Planned::Push(plan);
                 let act = planned.row();
                 record(
@@ -339,7 +341,9 @@ impl Run<'_, '_> {
                 let evidence =
                     cycle::evaluate_push(now, &after, target, kind, &o.evaluate, observer)?;
                 let model = (kind != PerceptionKind::None).then_some(&o.model);
-                let evaluation = self.state.pushed(&evidence, model);
+                let evaluation = self
+                    .state
+                    .pushed(&evidence, model, &now.scene, &after.scene);
                 record(observer, Event::Evaluate { cycle, evaluation })?;
                 Ok(Step::Next(Box::new(after)))
             }
@@ -374,7 +378,8 @@ impl Run<'_, '_> {
                 let after = self.observe(robot, observer)?;
                 let topology =
                     (!counted).then(|| cycle::rematch(now, &after, target, &o.evaluate.matching));
-                self.state.grasped(counted, topology.as_ref());
+                self.state
+                    .grasped(counted, topology.as_ref(), &now.scene, &after.scene);
                 Ok(Step::Next(Box::new(after)))
             }
         }

@@ -11,6 +11,7 @@ pub mod cycle;
 mod episode;
 pub mod geometry;
 pub mod interrupt;
+pub mod memory;
 mod observer;
 mod options;
 pub mod pictures;

@@ -3,39 +3,10 @@
 
 use std::collections::BTreeSet;
 
+use super::memory::{Memory, UnitMemory};
 use super::trace::{EvaluationRow, TargetReason};
-use crate::perception::{
-    Accumulated, Evidence, LikelihoodModel, MotionClass, SceneState, Topology,
-};
+use crate::perception::{Evidence, LikelihoodModel, MotionClass, SceneState, Topology};
 use crate::vocab::{ActionKind, Motion, UnitId};
-
-/// The target being tested and what has been done to it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Tracked {
-    /// Its unit in the current scene.
-    pub unit: UnitId,
-    /// Pushes on it since it became the target.
-    pub pushes: u32,
-    /// Grasp attempts on it.
-    pub grasps: u32,
-    /// Pushes since its last grasp attempt.
-    pub pushes_since_grasp: u32,
-    /// Cumulative likelihood ratio.
-    pub ratio: Accumulated,
-}
-
-impl Tracked {
-    /// A fresh target.
-    pub fn new(unit: UnitId) -> Tracked {
-        Tracked {
-            unit,
-            pushes: 0,
-            grasps: 0,
-            pushes_since_grasp: 0,
-            ratio: Accumulated::default(),
-        }
-    }
-}
 
 /// The last action and what it did (the language's `last`): the same record as a
 /// snapshot's.
@@ -48,7 +19,9 @@ pub type History = crate::eval::HistorySnapshot;
 #[derive(Debug, Clone, Default)]
 pub struct LoopState {
     /// The target under test, if one is tracked.
-    pub tracked: Option<Tracked>,
+    pub target: Option<UnitId>,
+    /// What the loop remembers of every unit it can follow.
+    pub memory: Memory,
     /// The last action's result.
     pub last: Last,
     /// Episode counts.
@@ -64,17 +37,29 @@ impl LoopState {
         self.unreachable.clear();
     }
 
-    /// The strategy chose `target` in `scene`: it is tracked (afresh when it is not the unit
-    /// tracked so far), and the reason is what the trace shows.
+    /// The memory of the tracked target.
+    pub fn tracked(&self) -> Option<(UnitId, UnitMemory)> {
+        self.target.map(|t| (t, self.memory.get(t)))
+    }
+
+    /// The strategy chose `target` in `scene`, keeping the last target (`kept`) or not.
+    /// A target not kept is one the strategy gave up on; a unit selected (not kept) starts
+    /// afresh, even when it is the target given up (Sec. VI-A: ContinueTestingLastTarget is
+    /// false after more than 10 pushes, and the ratio starts again with the new target).
+    /// The reason is what the trace shows.
     pub fn target(&mut self, target: UnitId, kept: bool, scene: &SceneState) -> TargetReason {
-        if self.tracked.as_ref().is_none_or(|t| t.unit != target) {
-            self.tracked = Some(Tracked::new(target));
+        if !kept {
+            if let Some(old) = self.target {
+                self.memory.of(old).given_up = true;
+            }
+            self.memory.of(target).start_afresh();
         }
+        self.target = Some(target);
         if kept {
-            let t = self.tracked.as_ref().expect("tracked");
+            let m = self.memory.get(target);
             TargetReason::Kept {
-                pushes: t.pushes,
-                ratio: t.ratio.ratio,
+                pushes: m.pushes,
+                ratio: m.ratio.ratio,
             }
         } else {
             TargetReason::Selected {
@@ -87,8 +72,8 @@ impl LoopState {
     /// No push of `target` stays in the workspace: it is left out until the scene changes.
     pub fn unreachable(&mut self, target: UnitId) {
         self.unreachable.insert(target);
-        if self.tracked.as_ref().is_some_and(|t| t.unit == target) {
-            self.tracked = None;
+        if self.target == Some(target) {
+            self.target = None;
         }
     }
 
@@ -104,16 +89,20 @@ impl LoopState {
         self.history.counted += u32::from(counted);
     }
 
-    /// UpdateState after a push with this evidence: the target follows its matched unit and
-    /// accumulates the push's likelihood ratio (unless `model` is `None`: `perception none`),
-    /// or it is reset. Returns the evaluation the trace records.
+    /// UpdateState after a push of the target from `before` to `after` with this evidence:
+    /// the target follows its matched unit and accumulates the push's likelihood ratio
+    /// (unless `model` is `None`: `perception none`), or it is reset; every other unit's
+    /// memory follows its pixels. Returns the evaluation the trace records.
     pub fn pushed(
         &mut self,
         evidence: &Evidence,
         model: Option<&LikelihoodModel>,
+        before: &SceneState,
+        after: &SceneState,
     ) -> EvaluationRow {
         let assessed = model.and_then(|m| m.assess(evidence));
         let translation = evidence.translation();
+        let match_fraction = evidence.best().map(|b| b.match_fraction);
         let mut last = Last {
             action: ActionKind::Push,
             topology: evidence.topology.symbol(),
@@ -121,7 +110,7 @@ impl LoopState {
             removed: false,
             counted: false,
             ratio: assessed.map_or(1.0, |(_, r)| r),
-            match_fraction: evidence.best().map_or(0.0, |b| b.match_fraction),
+            match_fraction: match_fraction.unwrap_or(0.0),
             translation: translation.unwrap_or(0.0),
             rotation: evidence.rotation_deg().map_or(0.0, f64::to_radians),
             motion: match assessed {
@@ -130,31 +119,40 @@ impl LoopState {
                 Some((MotionClass::Large, _)) => Motion::Large,
             },
         };
-        match (evidence.topology.after_unit(), self.tracked.as_mut()) {
-            (Some(after_unit), Some(tracked)) => {
-                tracked.unit = after_unit;
-                tracked.pushes += 1;
-                tracked.pushes_since_grasp += 1;
+        let matched = evidence.topology.after_unit();
+        match (matched, self.target) {
+            (Some(_), Some(target)) => {
+                let m = self.memory.of(target);
+                m.pushes += 1;
+                m.pushes_since_grasp += 1;
                 if let Some((_, r)) = assessed {
-                    tracked.ratio.push(r);
+                    m.ratio.push(r);
+                }
+                m.unmoved = if matches!(evidence.topology, Topology::Unmoved { .. }) {
+                    m.unmoved + 1
+                } else {
+                    0
+                };
+                if let Some(f) = match_fraction {
+                    m.last_match = f;
                 }
             }
             _ => {
-                self.tracked = None;
                 self.history.resets += 1;
                 last.matched = false;
             }
         }
+        self.follow(before, after, matched);
         let evaluation = EvaluationRow {
             topology: last.topology,
-            matched_unit: evidence.topology.after_unit(),
+            matched_unit: matched,
             translation,
             rotation_deg: evidence.rotation_deg(),
-            match_fraction: evidence.best().map(|b| b.match_fraction),
+            match_fraction,
             candidates: evidence.candidates.len() as u32,
             motion: last.motion,
             ratio: last.ratio,
-            cumulative_ratio: self.tracked.as_ref().map_or(1.0, |t| t.ratio.ratio),
+            cumulative_ratio: self.tracked().map_or(1.0, |(_, m)| m.ratio.ratio),
         };
         self.last = last;
         evaluation
@@ -163,34 +161,79 @@ impl LoopState {
     /// UpdateState after a grasp: a counted item removes the target; otherwise the target
     /// follows its unit in `topology` (or is reset) and the next grasp waits for more pushes.
     /// `topology` is `None` for a counted grasp (nothing is matched).
-    pub fn grasped(&mut self, counted: bool, topology: Option<&Topology>) {
+    pub fn grasped(
+        &mut self,
+        counted: bool,
+        topology: Option<&Topology>,
+        before: &SceneState,
+        after: &SceneState,
+    ) {
         let mut last = Last {
             action: ActionKind::Grasp,
             counted,
             ..Last::default()
         };
+        let matched = topology.and_then(Topology::after_unit);
         match topology {
             None => {
                 last.removed = true;
                 last.topology = crate::vocab::Topology::Vanished;
-                self.tracked = None;
             }
             Some(topology) => {
                 last.topology = topology.symbol();
-                match (topology.after_unit(), self.tracked.as_mut()) {
-                    (Some(after_unit), Some(tracked)) => {
-                        tracked.unit = after_unit;
-                        tracked.grasps += 1;
-                        tracked.pushes_since_grasp = 0;
+                match (matched, self.target) {
+                    (Some(_), Some(target)) => {
+                        let m = self.memory.of(target);
+                        m.grasps += 1;
+                        m.pushes_since_grasp = 0;
                         last.matched = true;
                     }
-                    _ => {
-                        self.tracked = None;
-                        self.history.resets += 1;
-                    }
+                    _ => self.history.resets += 1,
                 }
             }
         }
+        self.follow(before, after, matched);
         self.last = last;
+    }
+
+    /// Every unit's memory from `before` to `after`; the target goes to `matched` or is
+    /// dropped with its memory.
+    fn follow(&mut self, before: &SceneState, after: &SceneState, matched: Option<UnitId>) {
+        let target = self.target.map(|t| (t, matched));
+        self.memory.follow(before, after, target);
+        self.target = self.target.and(matched);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The dropped-target livelock of issue 12: a target the keep clause drops (after more
+    /// than 10 pushes) and `select` picks again starts afresh, and is remembered as given up.
+    #[test]
+    fn a_dropped_target_selected_again_starts_afresh() {
+        let scene = SceneState {
+            units: Vec::new(),
+            table_from_camera: nalgebra::Isometry3::identity(),
+            plane: crate::perception::plane::Plane {
+                normal: nalgebra::Vector3::z(),
+                d: 0.0,
+            },
+            labels: Vec::new(),
+        };
+        let mut state = LoopState::default();
+        state.target(UnitId(4), false, &scene);
+        {
+            let m = state.memory.of(UnitId(4));
+            m.pushes = 11;
+            m.ratio.push(1e-6);
+        }
+        let kept = state.target(UnitId(4), true, &scene);
+        assert!(matches!(kept, TargetReason::Kept { pushes: 11, .. }));
+        // The keep clause turned false, and the same unit is selected again.
+        state.target(UnitId(4), false, &scene);
+        let m = state.memory.get(UnitId(4));
+        assert_eq!((m.pushes, m.ratio.ratio, m.given_up), (0, 1.0, true));
     }
 }

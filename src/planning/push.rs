@@ -36,7 +36,9 @@ impl Default for PushPlanner {
             approach: 0.01,
             finger_depth: 0.022,
             gripper_clearance: 0.025,
-            min_length: 0.01,
+            // Above the matcher's 1 cm background tolerance (`MatchParams::depth_tolerance`):
+            // a shorter motion is hard to tell from no motion.
+            min_length: 0.015,
             margin: 0.01,
             min_height: 0.005,
         }
@@ -103,6 +105,9 @@ impl From<PushPlan> for crate::robot::PushCommand {
     }
 }
 
+/// How much further each retry of an unmoved target pushes it, metres.
+const RETRY_STEP: f64 = 0.01;
+
 struct Candidate {
     plan: PushPlan,
     score: f64,
@@ -137,6 +142,24 @@ impl PushPlanner {
         action: &PushAction,
         seed: u64,
     ) -> Result<PushPlan, PlanError> {
+        self.plan_retry(target, heights, others, workspace, action, seed, 0)
+    }
+
+    /// [`plan`](Self::plan) after `retry` pushes in a row that left the target where it
+    /// was: such a push is not repeated as it was. Each retry goes through the next best
+    /// contact (by the clearance score) and moves the target one more centimetre, up to
+    /// twice the action's longest push.
+    #[allow(clippy::too_many_arguments)]
+    pub fn plan_retry(
+        &self,
+        target: &Footprint,
+        heights: Heights,
+        others: &[&Footprint],
+        workspace: &Bounds,
+        action: &PushAction,
+        seed: u64,
+        retry: u32,
+    ) -> Result<PushPlan, PlanError> {
         if target.polygon.len() < 3 {
             return Err(PlanError::DegenerateFootprint {
                 points: target.polygon.len(),
@@ -159,10 +182,12 @@ impl PushPlanner {
             };
             let contact = contact + direction * reach;
             let distance = distance - reach;
-            // Small units still get a push worth observing.
-            let motion = distance
-                .min(action.max_length)
-                .max(self.min_length.min(action.max_length));
+            // Small units still get a push worth observing; a retry pushes further.
+            let extra = RETRY_STEP * f64::from(retry);
+            let longest = (action.max_length + extra).min(2.0 * action.max_length);
+            let motion = (distance + extra)
+                .min(longest)
+                .max(self.min_length.min(longest));
             let forward = self.clearance(target, others, workspace, direction);
             let backward = self.clearance(target, others, workspace, -direction);
             // The fingertips come down behind the contact, leaving the approach gap where
@@ -214,11 +239,19 @@ impl PushPlanner {
             });
         }
         let chosen = match action.direction {
-            Direction::Away => free
+            Direction::Away if retry == 0 => free
                 .iter()
                 .max_by(|a, b| a.score.total_cmp(&b.score))
                 .expect("candidates"),
-            Direction::Random => &free[(splitmix(seed) % free.len() as u64) as usize],
+            Direction::Away => {
+                // Each retry the next best contact (the last of equals first, as above).
+                let mut ranked: Vec<&&Candidate> = free.iter().rev().collect();
+                ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
+                ranked[retry as usize % ranked.len()]
+            }
+            Direction::Random => {
+                &free[(splitmix(seed ^ u64::from(retry)) % free.len() as u64) as usize]
+            }
         };
         Ok(chosen.plan)
     }
