@@ -73,7 +73,6 @@ pub struct LoopContext<'a> {
     scene: &'a SceneState,
     facts: Vec<UnitFacts>,
     state: &'a LoopState,
-    left_out: Vec<UnitId>,
 }
 
 impl<'a> LoopContext<'a> {
@@ -102,7 +101,6 @@ impl<'a> LoopContext<'a> {
             scene,
             facts,
             state,
-            left_out: state.unreachable.iter().copied().collect(),
         }
     }
 
@@ -117,7 +115,8 @@ impl DecisionContext for LoopContext<'_> {
             .units
             .iter()
             .map(|u| u.id)
-            .filter(|u| !self.left_out.contains(u))
+            // Units no push can reach in this observation are left out.
+            .filter(|u| !self.state.unreachable.contains(u))
             .collect()
     }
 

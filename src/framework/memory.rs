@@ -88,40 +88,27 @@ impl Memory {
         if let Some((from, None)) = target {
             self.units.remove(&from);
         }
-        let owners = owners(after);
         for (unit, memory) in std::mem::take(&mut self.units) {
             let Some(b) = before.unit(unit) else { continue };
-            let Some(a) = same_unit(&b.cloud.pixels, &owners, after) else {
+            let Some(a) = same_unit(&b.cloud.pixels, after) else {
                 continue;
             };
-            if next.contains_key(&a) && target.is_some_and(|(_, to)| to == Some(a)) {
-                // The target moved onto this unit's pixels: the unit is gone.
-                continue;
-            }
-            // Two units cannot become one: the first keeps it, the other is forgotten.
+            // Two units cannot become one: the first keeps it (the target before all), the
+            // other is forgotten.
             next.entry(a).or_insert(memory);
         }
         self.units = next;
     }
 }
 
-/// The unit of `scene` that owns each pixel index, sorted by pixel.
-fn owners(scene: &SceneState) -> Vec<(u32, UnitId)> {
-    let mut owners: Vec<(u32, UnitId)> = scene
-        .units
-        .iter()
-        .flat_map(|u| u.cloud.pixels.iter().map(move |&p| (p, u.id)))
-        .collect();
-    owners.sort_unstable();
-    owners
-}
-
 /// The unit of `after` that is the unit made of `pixels`, if one is.
-fn same_unit(pixels: &[u32], owners: &[(u32, UnitId)], after: &SceneState) -> Option<UnitId> {
+/// Segmentation's per-pixel labels say which unit owns each pixel.
+fn same_unit(pixels: &[u32], after: &SceneState) -> Option<UnitId> {
     let mut counts: BTreeMap<UnitId, usize> = BTreeMap::new();
-    for p in pixels {
-        if let Ok(i) = owners.binary_search_by_key(p, |(q, _)| *q) {
-            *counts.entry(owners[i].1).or_default() += 1;
+    for &p in pixels {
+        match after.labels.get(p as usize) {
+            Some(&label) if label != u32::MAX => *counts.entry(UnitId(label)).or_default() += 1,
+            _ => {}
         }
     }
     let (unit, shared) = counts
@@ -142,6 +129,12 @@ mod tests {
 
     /// A scene of units each made of these pixel ranges (a 100-pixel-wide image).
     fn scene(units: &[std::ops::Range<u32>]) -> SceneState {
+        let mut labels = vec![u32::MAX; 100 * 100];
+        for (i, pixels) in units.iter().enumerate() {
+            for p in pixels.clone() {
+                labels[p as usize] = i as u32;
+            }
+        }
         let units = units
             .iter()
             .enumerate()
@@ -161,7 +154,7 @@ mod tests {
                 normal: Vector3::z(),
                 d: 0.0,
             },
-            labels: Vec::new(),
+            labels,
         }
     }
 
