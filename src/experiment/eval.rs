@@ -47,6 +47,10 @@ pub struct EpisodeRecord {
     pub summary: Summary,
     /// Every grasp with its Table I class.
     pub grasps: Vec<GraspRecord>,
+    /// The scene's item names, indexed by the item ids of `grasps` (the drop order, which
+    /// the seed shuffles), so that a grasp's items can be named.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub items: Vec<String>,
     /// Wall time of the episode, seconds (not part of any table: it depends on the machine).
     #[serde(default)]
     pub wall_seconds: f64,
@@ -68,6 +72,7 @@ impl EpisodeRecord {
                 ..Summary::default()
             },
             grasps: Vec::new(),
+            items: Vec::new(),
             wall_seconds: 0.0,
             error: Some(error),
         }
@@ -291,6 +296,7 @@ pub fn run_one(
         seed,
         summary: result.summary,
         grasps: scoring.grasps,
+        items: robot.world().items.iter().map(|i| i.name.clone()).collect(),
         wall_seconds: start.elapsed().as_secs_f64(),
         error: None,
     })

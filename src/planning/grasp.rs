@@ -12,7 +12,8 @@ pub struct GraspPlanner {
     /// Widest the gripper opens, metres (PR2: about 9 cm).
     pub max_opening: f64,
     /// Lowest fingertip height at the bottom of the descent, metres: low enough that the
-    /// pads squeeze a 1.5 cm flat item (a domino, a jenga block) below its middle.
+    /// pads squeeze a 1.2 cm flat or round item (a puck, a crayon, a domino) well below its
+    /// middle. At 5 mm, such items tilted out under a fingertip (issue 12, item 5).
     pub min_height: f64,
     /// Length of the finger pads above the fingertips, metres (the simulated PR2-like pads
     /// are 5 cm): the grasp centres them on the middle of the item's height.
@@ -23,7 +24,7 @@ impl Default for GraspPlanner {
     fn default() -> GraspPlanner {
         GraspPlanner {
             max_opening: 0.09,
-            min_height: 0.005,
+            min_height: 0.0015,
             pad_length: 0.05,
         }
     }
@@ -117,7 +118,7 @@ mod tests {
         assert!((plan.center - Point2::new(0.1, 0.05)).norm() < 1e-12);
         assert_eq!(plan.opening, 0.09, "capped at the gripper's opening");
         // A 5 cm item: the pads (5 cm) reach down to the minimum height.
-        assert_eq!(plan.height, 0.005);
+        assert_eq!(plan.height, 0.0015);
         // A 13 cm carton: the pads' middle at 6.5 cm, the fingertips at 4 cm.
         let tall = GraspPlanner::default().plan(&long_in_x, 0.13, &a);
         assert!((tall.height - 0.04).abs() < 1e-12, "{tall:?}");
@@ -152,6 +153,6 @@ mod tests {
             "{plan:?}"
         );
         assert!((plan.width - 0.03).abs() < 1e-9);
-        assert_eq!(plan.height, 0.005, "never below the minimum height");
+        assert_eq!(plan.height, 0.0015, "never below the minimum height");
     }
 }

@@ -14,6 +14,14 @@ const FINGER_HALF: [f32; 3] = [0.005, 0.011, 0.025];
 const PALM_HALF: [f32; 3] = [0.06, 0.02, 0.015];
 /// Squeezing force of each finger motor, newtons.
 const GRIP_FORCE: f32 = 10.0;
+/// Stiffness (N/m) and damping (N s/m) of the finger motors' position control. A soft,
+/// overdamped closure (time constant damping / stiffness = 0.2 s), like the PR2 gripper's
+/// slow effort-limited close: with a stiffness of 3000 the fingers struck thin and light
+/// items (a 1.2 cm crayon, a 1.2 cm puck) so hard that they squirted out under a fingertip
+/// or into the table, and 60% of single-item grasps on the training and validation heaps
+/// came up empty (issue 12, item 5; measured there, never on the test piles).
+const MOTOR_STIFFNESS: f32 = 300.0;
+const MOTOR_DAMPING: f32 = 60.0;
 /// Below this inner distance the fingers count as fully closed (the paper's "counted" test).
 pub const CLOSED_THRESHOLD: f32 = 0.003;
 /// Where the gripper waits between actions: high above the table, out of the way.
@@ -65,7 +73,7 @@ impl Gripper {
                 .local_anchor2(Vector::ZERO)
                 .limits([finger_offset(0.0) + 0.0005, finger_offset(MAX_OPENING)])
                 .motor_model(MotorModel::ForceBased)
-                .motor_position(off, 3000.0, 60.0)
+                .motor_position(off, MOTOR_STIFFNESS, MOTOR_DAMPING)
                 .motor_max_force(GRIP_FORCE)
                 .contacts_enabled(false);
             joints.push(pw.insert_impulse_joint(palm, finger, joint));
@@ -109,7 +117,7 @@ impl Gripper {
                 };
                 joint
                     .data
-                    .set_motor_position(JointAxis::LinX, target, 3000.0, 60.0);
+                    .set_motor_position(JointAxis::LinX, target, MOTOR_STIFFNESS, MOTOR_DAMPING);
             }
         }
     }

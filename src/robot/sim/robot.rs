@@ -19,6 +19,9 @@ use crate::robot::{
 pub const ARRANGEMENT: [[f32; 2]; 2] = [[-0.33, 0.33], [-0.68, -0.33]];
 /// Height of the tool point while carrying and before descending.
 const CARRY_Z: f32 = 0.20;
+/// Lowest the fingertips go above the table, metres: the pads must reach below the middle
+/// of a 1.2 cm item, or a squeeze tilts it out under a fingertip.
+const MIN_FINGERTIP_HEIGHT: f32 = 0.001;
 /// Gripper speeds, m/s: approach and lift; pushing (slow, as on the PR2); carrying.
 const APPROACH_SPEED: f32 = 0.15;
 const PUSH_SPEED: f32 = 0.05;
@@ -282,7 +285,7 @@ impl Robot for SimRobot {
     fn grasp_and_place(&mut self, command: &GraspCommand) -> Result<GraspReport, RobotError> {
         command.validate(&self.world.workspace, f64::from(MAX_OPENING))?;
         let c = command.center;
-        let (x, y, z) = (c.x as f32, c.y as f32, (c.z as f32).max(0.004));
+        let (x, y, z) = (c.x as f32, c.y as f32, (c.z as f32).max(MIN_FINGERTIP_HEIGHT));
         let slot = SimRobot::arrangement_slot(self.clock.grasps as usize);
         let w = &mut self.world;
         let g = &mut self.gripper;
