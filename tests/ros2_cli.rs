@@ -14,14 +14,17 @@ use serde_json::Value;
 const PILE: &str = env!("CARGO_BIN_EXE_pile");
 const SCENE: &str = "scenes/demo.toml";
 const SEED: &str = "3";
+/// A 12-item training heap: an episode long enough to kill its robot in the middle.
+const HEAP: &str = "scenes/train_heap_6.toml";
 /// Fixed pushing: pushes and grasps, and at 320 x 240 it does not depend on the likelihood
 /// model (trained at 640 x 480), so the episode ends by counting every item.
 const STRATEGY: &str = "strategies/fixed.pile";
 
-/// Domain ids of this process: `base` and `base + 1` (other ROS 2 tests use other ranges).
-fn domains() -> (u16, u16) {
-    let base = 160 + (std::process::id() % 20) as u16 * 2;
-    (base, base + 1)
+/// Domain ids of this process: `base`, `base + 1` and `base + 2` (other ROS 2 tests use
+/// other ranges).
+fn domains() -> (u16, u16, u16) {
+    let base = 160 + (std::process::id() % 13) as u16 * 3;
+    (base, base + 1, base + 2)
 }
 
 fn temp_dir() -> PathBuf {
@@ -132,7 +135,7 @@ fn comparable(events: &[Value]) -> Vec<(Value, f64)> {
 
 #[test]
 fn serve_sim_and_run_over_dds_count_as_in_process() {
-    let (domain, _) = domains();
+    let (domain, _, _) = domains();
     let dir = temp_dir();
     let (local_trace, remote_trace) = (dir.join("local.jsonl"), dir.join("remote.jsonl"));
     let common = [
@@ -232,7 +235,7 @@ fn serve_sim_and_run_over_dds_count_as_in_process() {
 
 #[test]
 fn a_run_with_nothing_serving_fails_with_a_timeout_not_a_hang() {
-    let (_, domain) = domains();
+    let (_, domain, _) = domains();
     let dir = temp_dir();
     let on_demand = dir.join("on_demand.toml");
     std::fs::write(
@@ -273,7 +276,7 @@ fn a_run_with_nothing_serving_fails_with_a_timeout_not_a_hang() {
 
 #[test]
 fn bad_input_is_a_clear_error() {
-    let (domain, _) = domains();
+    let (domain, _, _) = domains();
     let dir = temp_dir();
     let bad_scene = dir.join("bad_scene.toml");
     std::fs::write(&bad_scene, "name = \"x\"\n[pile\n").unwrap();
@@ -335,4 +338,70 @@ fn bad_input_is_a_clear_error() {
         assert!(err.contains(&needle), "{full:?}: {needle}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+/// The robot dies mid-run (serve-sim killed with SIGKILL, so its DDS participant says no
+/// goodbye and discovery keeps it for about a minute): the run reports it within its accept,
+/// feedback, image and cancel limits, not after the 60 s push timeout.
+#[test]
+fn a_robot_that_dies_mid_run_is_reported_within_seconds() {
+    let (_, _, domain) = domains();
+    let dir = temp_dir();
+    let config = dir.join("short_limits.toml");
+    std::fs::write(
+        &config,
+        "preset = \"serve-sim\"\n[timeouts]\nconnect = 2\nimage = 2\naccept = 2\nfeedback = 1\ncancel = 1\n",
+    )
+    .unwrap();
+    let serve = Command::new(PILE)
+        .args(["serve-sim", "--scene", HEAP, "--seed", SEED, "--max-seconds", "120"])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn serve-sim");
+    let mut serve = Guard(serve);
+    let mut lines = BufReader::new(serve.0.stdout.take().unwrap()).lines();
+    let ready = lines.next().expect("a ready line").unwrap();
+    assert!(ready.starts_with("serve-sim: ready"), "{ready}");
+
+    let args: Vec<String> = [
+        "run",
+        "strategies/adaptive.pile",
+        "--robot",
+        "ros2",
+        "--robot-config",
+        config.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]
+    .map(String::from)
+    .into();
+    let client = std::thread::spawn(move || {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        pile(&args, domain, Duration::from_secs(90))
+    });
+    // Mid-run: a 12-item heap at 640 x 480 takes adaptive interaction about ten seconds.
+    std::thread::sleep(Duration::from_secs(3));
+    if client.is_finished() {
+        let (out, _) = client.join().unwrap();
+        panic!(
+            "the run ended before serve-sim died: {}\n{}",
+            text(&out.stdout),
+            text(&out.stderr)
+        );
+    }
+    serve.0.kill().expect("kill serve-sim");
+    let killed = Instant::now();
+    let _ = serve.0.wait();
+    let (out, _) = client.join().unwrap();
+    let noticed = killed.elapsed();
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(summary(&out)["end"], "error", "{err}");
+    // Before: `push timed out after 60s` (plus the cancel). Now the longest path is a goal
+    // sent to the dead robot: 2 s for the goal response and 1 s for the cancel.
+    assert!(noticed < Duration::from_secs(15), "{noticed:?}: {err}");
+    eprintln!("noticed after {noticed:?}: {err}");
 }

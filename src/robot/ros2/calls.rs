@@ -33,13 +33,19 @@ pub struct GoalLimits {
     pub connect: Duration,
     /// From sending the goal to its result.
     pub timeout: Duration,
+    /// From sending the goal to its acceptance or rejection.
+    pub accept: Duration,
+    /// Longest silence after the goal's first feedback.
+    pub feedback: Duration,
     /// Waiting for the answer to the cancel request after a timeout.
     pub cancel: Duration,
 }
 
 /// Sends one goal and waits for its result: connect, goal response and result each bounded.
 /// When the goal response or the result does not come in time, asks the robot to cancel the
-/// goal (it may have been accepted) before reporting [`Ros2Error::GoalTimeout`].
+/// goal (it may have been accepted) before reporting [`Ros2Error::GoalTimeout`]; when the
+/// robot's feedback stops for longer than `limits.feedback`, before reporting
+/// [`Ros2Error::Silent`].
 pub async fn run_goal<G, R, F>(
     sn: &SpunNode,
     client: &ActionClient<G, R, F>,
@@ -75,12 +81,15 @@ where
     // lost can still be cancelled.
     let goal_id = GoalId::new_random();
     let request = SendGoalRequest { goal_id, goal };
-    let Some(response) = within(timeout, client.goal_client().async_call_service(request)).await
+    // A live action server answers a goal at once: a robot that went away is noticed after
+    // the accept limit, not the whole motion's.
+    let accept = limits.accept.min(timeout);
+    let Some(response) = within(accept, client.goal_client().async_call_service(request)).await
     else {
         return Err(Ros2Error::GoalTimeout {
             action,
             stage: "goal response",
-            waited: timeout,
+            waited: accept,
             cancel: cancel(client, goal_id, limits.cancel).await,
         });
     };
@@ -89,13 +98,23 @@ where
         return Err(Ros2Error::Rejected { action });
     }
     let left = timeout.saturating_sub(start.elapsed());
-    let Some(result) = within(left, client.async_request_result(goal_id)).await else {
-        return Err(Ros2Error::GoalTimeout {
-            action,
-            stage: "result",
-            waited: timeout,
-            cancel: cancel(client, goal_id, limits.cancel).await,
-        });
+    let result = match await_result(client, goal_id, left, limits.feedback).await {
+        Waited::Done(result) => result,
+        Waited::TimedOut => {
+            return Err(Ros2Error::GoalTimeout {
+                action,
+                stage: "result",
+                waited: timeout,
+                cancel: cancel(client, goal_id, limits.cancel).await,
+            });
+        }
+        Waited::Silent => {
+            return Err(Ros2Error::Silent {
+                action,
+                waited: limits.feedback,
+                cancel: cancel(client, goal_id, limits.cancel).await,
+            });
+        }
     };
     let (status, result) = result.map_err(Ros2Error::comm)?;
     if status != GoalStatusEnum::Succeeded {
@@ -106,6 +125,50 @@ where
         });
     }
     Ok(result)
+}
+
+/// How waiting for a goal's result ended.
+enum Waited<T> {
+    Done(T),
+    TimedOut,
+    /// Feedback came and then stopped.
+    Silent,
+}
+
+/// Waits up to `limit` for the result of `goal_id`, watching its feedback meanwhile: once
+/// one feedback message arrived, a silence longer than `silence` ends the wait.
+async fn await_result<G, R, F>(
+    client: &ActionClient<G, R, F>,
+    goal_id: GoalId,
+    limit: Duration,
+    silence: Duration,
+) -> Waited<Result<(GoalStatusEnum, R), ros2_client::service::CallServiceError<()>>>
+where
+    G: Message + Clone + 'static,
+    R: Message + Clone + 'static,
+    F: Message + 'static,
+{
+    use smol::future::FutureExt;
+    use smol::stream::StreamExt;
+    let result = async { Waited::Done(client.async_request_result(goal_id).await) };
+    let watch = async {
+        let mut feedback = std::pin::pin!(client.feedback_stream(goal_id));
+        let mut last: Option<Instant> = None;
+        loop {
+            let tick = Duration::from_millis(100);
+            if let Some(Some(Ok(_))) = within(tick, feedback.next()).await {
+                last = Some(Instant::now());
+            }
+            if last.is_some_and(|t| t.elapsed() > silence) {
+                return Waited::Silent;
+            }
+        }
+    };
+    let timer = async {
+        smol::Timer::after(limit).await;
+        Waited::TimedOut
+    };
+    result.or(watch).or(timer).await
 }
 
 /// Asks the robot to cancel `goal_id` and waits up to `limit` for the answer.

@@ -51,6 +51,13 @@ pub struct Ros2Config {
     pub push_timeout: Duration,
     /// How long a grasp-and-place may take.
     pub grasp_timeout: Duration,
+    /// How long the robot may take to accept or reject a goal: a live action server answers
+    /// at once, so a robot that went away is noticed here, not after the whole push timeout.
+    pub accept_timeout: Duration,
+    /// Once a goal's first feedback arrived, the longest silence before the robot counts as
+    /// gone (`pile serve-sim` sends feedback every 0.2 s while it moves). A robot that sends
+    /// no feedback at all is bounded by the push and grasp timeouts alone.
+    pub feedback_timeout: Duration,
     /// After a goal timed out: how long to wait for the answer to the cancel request that pile
     /// sends before it reports the timeout.
     pub cancel_timeout: Duration,
@@ -79,6 +86,8 @@ impl Ros2Config {
             pair_tolerance: Duration::from_millis(40),
             push_timeout: Duration::from_secs(60),
             grasp_timeout: Duration::from_secs(120),
+            accept_timeout: Duration::from_secs(5),
+            feedback_timeout: Duration::from_secs(3),
             cancel_timeout: Duration::from_secs(5),
         }
     }

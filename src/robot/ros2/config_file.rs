@@ -65,6 +65,8 @@ struct Timeouts {
     push: Option<f64>,
     grasp: Option<f64>,
     cancel: Option<f64>,
+    accept: Option<f64>,
+    feedback: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -178,6 +180,8 @@ impl Ros2Config {
                 (t.push, &mut c.push_timeout, "push"),
                 (t.grasp, &mut c.grasp_timeout, "grasp"),
                 (t.cancel, &mut c.cancel_timeout, "cancel"),
+                (t.accept, &mut c.accept_timeout, "accept"),
+                (t.feedback, &mut c.feedback_timeout, "feedback"),
             ];
             for (value, field, key) in fields {
                 if let Some(s) = value {

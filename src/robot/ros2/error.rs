@@ -46,6 +46,19 @@ pub enum Ros2Error {
         /// The answer to the cancel request.
         cancel: CancelOutcome,
     },
+    /// The robot sent feedback on a goal and then went silent for longer than the feedback
+    /// timeout (it died or lost the network mid-motion). pile asked it to cancel the goal.
+    #[error(
+        "the robot went silent during {action}: no feedback for {waited:?} after it had sent some; {cancel}"
+    )]
+    Silent {
+        /// "push" or "grasp_and_place".
+        action: &'static str,
+        /// The silence.
+        waited: Duration,
+        /// The answer to the cancel request.
+        cancel: CancelOutcome,
+    },
     /// The robot refused the goal.
     #[error("the robot rejected the {action} goal")]
     Rejected {

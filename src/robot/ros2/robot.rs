@@ -179,6 +179,8 @@ impl Ros2Robot {
             GoalLimits {
                 connect: cfg.connect_timeout,
                 timeout: cfg.push_timeout,
+                accept: cfg.accept_timeout,
+                feedback: cfg.feedback_timeout,
                 cancel: cfg.cancel_timeout,
             },
         ))
@@ -221,6 +223,8 @@ impl Ros2Robot {
             GoalLimits {
                 connect: cfg.connect_timeout,
                 timeout: cfg.grasp_timeout,
+                accept: cfg.accept_timeout,
+                feedback: cfg.feedback_timeout,
                 cancel: cfg.cancel_timeout,
             },
         ))

@@ -187,18 +187,18 @@ impl SimServer {
     /// [`SimServer::run`], calling `on_frame` with the robot time (the frame's stamp) and
     /// the observation of every frame it publishes (`pile serve-sim --record`).
     pub fn run_observed(
-        mut self,
+        self,
         on_frame: &mut dyn FnMut(f64, &crate::observation::Observation),
     ) -> Result<ServeReport, Ros2Error> {
         self.serve(on_frame)
     }
 
     fn serve(
-        &mut self,
+        self,
         on_frame: &mut dyn FnMut(f64, &crate::observation::Observation),
     ) -> Result<ServeReport, Ros2Error> {
         let SimServer {
-            sim,
+            mut sim,
             options,
             color,
             depth,
@@ -293,7 +293,12 @@ impl SimServer {
                                 .start_executing_goal(accepted)
                                 .await
                                 .map_err(Ros2Error::comm)?;
-                            let (status, result) = match sim.push(&command) {
+                            let (back, report) = moving(sim, move |s| s.push(&command), || {
+                                push.publish_feedback(exec.clone(), Progress { progress: 0.5 })
+                            })
+                            .await?;
+                            sim = back;
+                            let (status, result) = match report {
                                 Ok(r) => (
                                     GoalEndStatus::Succeeded,
                                     PushResult {
@@ -342,7 +347,13 @@ impl SimServer {
                                 .start_executing_goal(accepted)
                                 .await
                                 .map_err(Ros2Error::comm)?;
-                            let (status, result) = match sim.grasp_and_place(&command) {
+                            let (back, report) =
+                                moving(sim, move |s| s.grasp_and_place(&command), || {
+                                    grasp.publish_feedback(exec.clone(), Progress { progress: 0.5 })
+                                })
+                                .await?;
+                            sim = back;
+                            let (status, result) = match report {
                                 Ok(r) => (
                                     GoalEndStatus::Succeeded,
                                     GraspResult {
@@ -388,6 +399,44 @@ impl SimServer {
             })
         })
     }
+}
+
+/// How often a moving robot sends feedback: a client that heard it once and then hears
+/// nothing for its feedback timeout knows the robot is gone.
+const FEEDBACK_PERIOD: Duration = Duration::from_millis(200);
+
+/// Runs one motion of the simulated robot on a worker thread, as a real robot's controller
+/// runs beside its ROS node, and sends feedback with `beat` every [`FEEDBACK_PERIOD`] until
+/// the motion ends. Gives the robot back with the motion's outcome.
+async fn moving<T, B, E>(
+    sim: SimRobot,
+    motion: impl FnOnce(&mut SimRobot) -> T + Send + 'static,
+    beat: impl Fn() -> B,
+) -> Result<(SimRobot, T), Ros2Error>
+where
+    T: Send + 'static,
+    B: std::future::Future<Output = Result<(), E>>,
+{
+    let (done, finished) = smol::channel::bounded::<()>(1);
+    let worker = std::thread::Builder::new()
+        .name("serve-sim-motion".into())
+        .spawn(move || {
+            let mut sim = sim;
+            let out = motion(&mut sim);
+            let _ = done.send_blocking(());
+            (sim, out)
+        })
+        .map_err(Ros2Error::setup)?;
+    loop {
+        // A feedback that cannot be sent (the client went away) does not stop the motion.
+        let _ = beat().await;
+        if within(FEEDBACK_PERIOD, finished.recv()).await.is_some() {
+            break;
+        }
+    }
+    worker
+        .join()
+        .map_err(|_| Ros2Error::Setup("the simulated robot's motion panicked".into()))
 }
 
 enum Event<C, G, H> {
