@@ -1,5 +1,5 @@
 //! Physical grasps: a single item comes up alone, an empty grasp closes fully, two touching
-//! boxes can come up together.
+//! boxes can come up together, thin and round items lying on the table are held.
 
 use std::path::Path;
 
@@ -133,4 +133,59 @@ fn arranged(r: &SimRobot) -> usize {
         .iter()
         .filter(|t| matches!(t.state, ItemState::Arranged { .. }))
         .count()
+}
+
+/// Items 1.2-1.5 cm high lying on the table, grasped at the planner's lowest fingertip height
+/// across their narrow axis, are lifted and delivered: with the stiff finger motors and
+/// fingertips at 5 mm of before (issue 12, item 5), the crayon and the puck squirted out under
+/// a fingertip or into the table, and most such grasps on the training heaps came up empty.
+#[test]
+fn thin_and_round_items_lying_down_are_held() {
+    let lowest = pile::planning::GraspPlanner::default().min_height;
+    for (name, item, yaw) in [
+        (
+            "crayon",
+            "shape = \"capsule\"\nradius = 0.006\nlength = 0.07\nmass = 0.01\n",
+            std::f64::consts::FRAC_PI_2,
+        ),
+        (
+            "puck",
+            "shape = \"cylinder\"\nradius = 0.03\nheight = 0.012\nmass = 0.04\n",
+            0.0,
+        ),
+        (
+            "matchbox",
+            "shape = \"box\"\nsize = [0.055, 0.035, 0.015]\nmass = 0.03\n",
+            std::f64::consts::FRAC_PI_2,
+        ),
+    ] {
+        let mut r = robot(&format!("[[item]]\ncolor = [40, 160, 60]\n{item}"), 0.0);
+        let w = r.world_mut();
+        w.place(pile::robot::sim::ItemId(0), 0.03, 0.02, 0.0);
+        if name == "crayon" {
+            // A capsule stands along z: lay it along x, on its side.
+            use rapier3d::prelude::{Pose, Rotation, Vector};
+            let body = w.items[0].body;
+            let lying = Pose::from_parts(
+                Vector::new(0.03, 0.02, 0.0065),
+                Rotation::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            );
+            w.physics.bodies[body].set_position(lying, true);
+        }
+        w.settle(2.0);
+        let c = r.items()[0].position;
+        let command = GraspCommand {
+            center: Point3::new(c[0], c[1], lowest),
+            yaw,
+            opening: 0.085,
+        };
+        let report = r.grasp_and_place(&command).unwrap();
+        let truth = r.last_grasp().unwrap();
+        assert_eq!(truth.placed.len(), 1, "{name}: {truth:?} {:?}", r.items());
+        // The crayon is delivered, but the fingers read "closed fully" (1 mm) around it: the
+        // finger signal misses it, which counting by perception is to fix (issue 12, item 5).
+        if name != "crayon" {
+            assert!(!report.fingers_closed_fully, "{name}: counted: {report:?}");
+        }
+    }
 }
