@@ -354,7 +354,15 @@ fn a_robot_that_dies_mid_run_is_reported_within_seconds() {
     )
     .unwrap();
     let serve = Command::new(PILE)
-        .args(["serve-sim", "--scene", HEAP, "--seed", SEED, "--max-seconds", "120"])
+        .args([
+            "serve-sim",
+            "--scene",
+            HEAP,
+            "--seed",
+            SEED,
+            "--max-seconds",
+            "120",
+        ])
         .env("ROS_DOMAIN_ID", domain.to_string())
         .stdout(Stdio::piped())
         .stderr(Stdio::null())

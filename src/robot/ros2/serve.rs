@@ -293,9 +293,11 @@ impl SimServer {
                                 .start_executing_goal(accepted)
                                 .await
                                 .map_err(Ros2Error::comm)?;
-                            let (back, report) = moving(sim, move |s| s.push(&command), || {
-                                push.publish_feedback(exec.clone(), Progress { progress: 0.5 })
-                            })
+                            let (back, report) = moving(
+                                sim,
+                                move |s| s.push(&command),
+                                || push.publish_feedback(exec.clone(), Progress { progress: 0.5 }),
+                            )
                             .await?;
                             sim = back;
                             let (status, result) = match report {
@@ -347,11 +349,12 @@ impl SimServer {
                                 .start_executing_goal(accepted)
                                 .await
                                 .map_err(Ros2Error::comm)?;
-                            let (back, report) =
-                                moving(sim, move |s| s.grasp_and_place(&command), || {
-                                    grasp.publish_feedback(exec.clone(), Progress { progress: 0.5 })
-                                })
-                                .await?;
+                            let (back, report) = moving(
+                                sim,
+                                move |s| s.grasp_and_place(&command),
+                                || grasp.publish_feedback(exec.clone(), Progress { progress: 0.5 }),
+                            )
+                            .await?;
                             sim = back;
                             let (status, result) = match report {
                                 Ok(r) => (

@@ -115,9 +115,12 @@ impl Gripper {
                 } else {
                     finger_offset(opening)
                 };
-                joint
-                    .data
-                    .set_motor_position(JointAxis::LinX, target, MOTOR_STIFFNESS, MOTOR_DAMPING);
+                joint.data.set_motor_position(
+                    JointAxis::LinX,
+                    target,
+                    MOTOR_STIFFNESS,
+                    MOTOR_DAMPING,
+                );
             }
         }
     }

@@ -285,7 +285,11 @@ impl Robot for SimRobot {
     fn grasp_and_place(&mut self, command: &GraspCommand) -> Result<GraspReport, RobotError> {
         command.validate(&self.world.workspace, f64::from(MAX_OPENING))?;
         let c = command.center;
-        let (x, y, z) = (c.x as f32, c.y as f32, (c.z as f32).max(MIN_FINGERTIP_HEIGHT));
+        let (x, y, z) = (
+            c.x as f32,
+            c.y as f32,
+            (c.z as f32).max(MIN_FINGERTIP_HEIGHT),
+        );
         let slot = SimRobot::arrangement_slot(self.clock.grasps as usize);
         let w = &mut self.world;
         let g = &mut self.gripper;
