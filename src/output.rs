@@ -180,6 +180,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8], inputs: &[&Path]) -> Result<(), O
     file.commit()
 }
 
+/// Writes `image` to `path` as a PNG, atomically (see [`AtomicFile`]): an interrupted run
+/// leaves the previous picture or none, never half of one.
+pub fn save_png(path: &Path, image: &image::RgbImage, inputs: &[&Path]) -> Result<(), OutputError> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(&mut io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: io::Error::other(e),
+        })?;
+    write_atomic(path, &bytes, inputs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,5 +238,23 @@ mod tests {
             1,
             "no temporary file left"
         );
+    }
+
+    #[test]
+    fn a_picture_is_written_whole_and_never_over_an_input() {
+        let d = dir("png");
+        let path = d.join("cycle_001.png");
+        let mut picture = image::RgbImage::new(4, 3);
+        picture.put_pixel(1, 2, image::Rgb([200, 10, 30]));
+        save_png(&path, &picture, &[]).unwrap();
+        let back = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(back, picture);
+        assert_eq!(
+            std::fs::read_dir(&d).unwrap().count(),
+            1,
+            "no temporary file"
+        );
+        let e = save_png(&path, &picture, &[&path]).unwrap_err();
+        assert!(matches!(e, OutputError::IsInput { .. }), "{e}");
     }
 }

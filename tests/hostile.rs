@@ -423,6 +423,34 @@ fn item8_a_trace_never_replaces_the_strategy_or_the_scene() {
 }
 
 #[test]
+fn item8_an_evaluation_never_replaces_its_inputs_and_says_so_before_it_runs() {
+    let dir = scratch("eval_over_input");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A scene saved under the name of one of the evaluation's outputs.
+    let scene = dir.join("results.json");
+    std::fs::copy("tests/scenes/green_box.toml", &scene).unwrap();
+    let o = pile_cmd(&[
+        "eval",
+        "--strategies",
+        "strategies/grasp_only.pile",
+        "--scenes",
+        scene.to_str().unwrap(),
+        "--seeds",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("an input of this run"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&scene).unwrap(),
+        std::fs::read_to_string("tests/scenes/green_box.toml").unwrap()
+    );
+    assert!(!dir.join("traces").exists(), "no episode ran");
+}
+
+#[test]
 fn item8_a_trace_under_a_file_says_which_file_is_in_the_way() {
     let file = scratch("a_file");
     std::fs::write(&file, "x").unwrap();

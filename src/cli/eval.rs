@@ -86,11 +86,32 @@ pub fn run(args: &Args) -> ExitCode {
         downscale: args.downscale,
         out: Some(args.out.clone()),
     };
+    // Before any episode runs: no output of the evaluation may replace one of its inputs.
+    let mut inputs: Vec<&Path> = args.strategies.iter().map(PathBuf::as_path).collect();
+    inputs.extend(args.scenes.iter().map(PathBuf::as_path));
+    inputs.extend(args.model.as_deref());
+    for name in OUTPUTS {
+        if let Err(e) = pile::output::check_target(&args.out.join(name), &inputs) {
+            return fail(&ExperimentError::from(e));
+        }
+    }
     match try_eval(&interpreters, &options, &args.out) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e),
     }
 }
+
+/// The files `pile eval` writes in `--out` (besides `traces/` and `arrangements/`).
+const OUTPUTS: [&str; 8] = [
+    "table2.md",
+    "results.csv",
+    "results.json",
+    "singulation.png",
+    "singulation.svg",
+    "pushes_per_item.png",
+    "pushes_per_item.svg",
+    "fig8.png",
+];
 
 fn try_eval(
     interpreters: &[Interpreter<'_>],

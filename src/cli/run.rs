@@ -197,7 +197,7 @@ impl Observer for Pictures {
         let path = self.dir.join(format!("cycle_{cycle:03}.png"));
         let picture =
             pile::framework::pictures::decision(&view.observation, &view.scene, target, plan);
-        if let Err(e) = picture.save(&path) {
+        if let Err(e) = pile::output::save_png(&path, &picture, &[]) {
             self.error.get_or_insert(format!("{}: {e}", path.display()));
         }
     }
@@ -289,15 +289,14 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         }
         if let Some(last) = &result.last_observation {
             let path = p.dir.join("final.png");
-            if let Err(e) =
-                pile::framework::pictures::units(&last.observation, &last.scene).save(&path)
-            {
+            let picture = pile::framework::pictures::units(&last.observation, &last.scene);
+            if let Err(e) = pile::output::save_png(&path, &picture, &[]) {
                 eprintln!("warning: {}: {e}", path.display());
             }
         }
         if let Backend::Sim(robot) = &mut backend {
             let path = p.dir.join("arrangement.png");
-            if let Err(e) = robot.render_arrangement().save(&path) {
+            if let Err(e) = pile::output::save_png(&path, &robot.render_arrangement(), &[]) {
                 eprintln!("warning: {}: {e}", path.display());
             }
         }

@@ -282,13 +282,7 @@ pub fn run_one(
     };
     if let Some(out) = &options.out {
         let path = out.join("arrangements").join(format!("{stem}.png"));
-        robot
-            .render_arrangement()
-            .save(&path)
-            .map_err(|e| ExperimentError::BadFile {
-                path: path.clone(),
-                problem: e.to_string(),
-            })?;
+        crate::output::save_png(&path, &robot.render_arrangement(), &[])?;
     }
     Ok(EpisodeRecord {
         strategy,

@@ -69,14 +69,14 @@ macro_rules! both {
             let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
             $draw(root).map_err(|p| fail(&png, p))?;
         }
-        image::RgbImage::from_raw(w, h, buf)
-            .expect("a buffer of the figure's size")
-            .save(&png)
-            .map_err(|e| fail(&png, e.to_string()))?;
+        let picture = image::RgbImage::from_raw(w, h, buf).expect("a buffer of the figure's size");
+        crate::output::save_png(&png, &picture, &[])?;
+        let mut text = String::new();
         {
-            let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
+            let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
             $draw(root).map_err(|p| fail(&svg, p))?;
         }
+        crate::output::write_atomic(&svg, text.as_bytes(), &[])?;
         Ok::<[PathBuf; 2], ExperimentError>([png, svg])
     }};
 }
@@ -432,9 +432,6 @@ pub fn arrangement_grid(
             image::imageops::replace(&mut canvas, p, i64::from(x), i64::from(y));
         }
     }
-    canvas.save(out).map_err(|e| ExperimentError::BadFile {
-        path: out.to_path_buf(),
-        problem: e.to_string(),
-    })?;
+    crate::output::save_png(out, &canvas, &[])?;
     Ok(out.to_path_buf())
 }

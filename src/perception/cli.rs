@@ -223,6 +223,6 @@ pub fn write_overlay(
             _ => c.map(|x| x / 3),
         };
     }
-    img.save(out)
+    crate::output::save_png(out, &img, &[])
         .map_err(|e| PerceptionError::bad_file(out, format!("cannot write the overlay: {e}")))
 }
