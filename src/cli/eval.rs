@@ -90,8 +90,8 @@ pub fn run(args: &Args) -> ExitCode {
     let mut inputs: Vec<&Path> = args.strategies.iter().map(PathBuf::as_path).collect();
     inputs.extend(args.scenes.iter().map(PathBuf::as_path));
     inputs.extend(args.model.as_deref());
-    for name in OUTPUTS {
-        if let Err(e) = pile::output::check_target(&args.out.join(name), &inputs) {
+    for path in report_files(&args.out) {
+        if let Err(e) = pile::output::check_target(&path, &inputs) {
             return fail(&ExperimentError::from(e));
         }
     }
@@ -101,17 +101,23 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
-/// The files `pile eval` writes in `--out` (besides `traces/` and `arrangements/`).
-const OUTPUTS: [&str; 8] = [
-    "table2.md",
-    "results.csv",
-    "results.json",
-    "singulation.png",
-    "singulation.svg",
-    "pushes_per_item.png",
-    "pushes_per_item.svg",
-    "fig8.png",
-];
+/// The report files `pile eval` writes in `--out` (besides `traces/` and `arrangements/`),
+/// named once here for the writing and for the check against the inputs.
+const TABLE2: &str = "table2.md";
+const CSV: &str = "results.csv";
+const JSON: &str = "results.json";
+const FIG8: &str = "fig8.png";
+/// The bar charts, each written as `.png` and `.svg`.
+const SINGULATION: &str = "singulation";
+const PUSHES: &str = "pushes_per_item";
+
+fn report_files(out: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = [TABLE2, CSV, JSON, FIG8].map(|f| out.join(f)).into();
+    for chart in [SINGULATION, PUSHES] {
+        files.extend(["png", "svg"].map(|ext| out.join(chart).with_extension(ext)));
+    }
+    files
+}
 
 fn try_eval(
     interpreters: &[Interpreter<'_>],
@@ -144,9 +150,9 @@ fn try_eval(
         seeds[0],
         seeds[seeds.len() - 1],
     );
-    write(&out.join("table2.md"), &document)?;
-    write(&out.join("results.csv"), &report::csv(&results))?;
-    write(&out.join("results.json"), &report::json(&results))?;
+    write(&out.join(TABLE2), &document)?;
+    write(&out.join(CSV), &report::csv(&results))?;
+    write(&out.join(JSON), &report::json(&results))?;
     let strategies = results.strategies();
     let scenes = results.scenes();
     let singulation = report::spreads(&results, |e| {
@@ -160,7 +166,7 @@ fn try_eval(
             scenes: &scenes,
             values: &singulation,
         },
-        &out.join("singulation"),
+        &out.join(SINGULATION),
     )?;
     let pushes = report::spreads(&results, |e| e.summary.pushes_per_counted);
     plots::bar_chart(
@@ -171,14 +177,14 @@ fn try_eval(
             scenes: &scenes,
             values: &pushes,
         },
-        &out.join("pushes_per_item"),
+        &out.join(PUSHES),
     )?;
     plots::arrangement_grid(
         &out.join("arrangements"),
         &strategies,
         &scenes,
         options.seeds[0],
-        &out.join("fig8.png"),
+        &out.join(FIG8),
     )?;
     println!("{table}");
     let wall: f64 = results.episodes.iter().map(|e| e.wall_seconds).sum();
@@ -194,7 +200,7 @@ fn try_eval(
         return Err(ExperimentError::EpisodesFailed {
             failed,
             episodes: results.episodes.len(),
-            report: out.join("table2.md").display().to_string(),
+            report: out.join(TABLE2).display().to_string(),
         });
     }
     Ok(())
