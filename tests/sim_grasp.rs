@@ -1,9 +1,11 @@
 //! Physical grasps: a single item comes up alone, an empty grasp closes fully, two touching
-//! boxes can come up together, thin and round items lying on the table are held.
+//! boxes can come up together, thin and round items lying on the table are held, and a look
+//! at the arrangement area sees what a grasp delivered.
 
 use std::path::Path;
 
 use nalgebra::Point3;
+use pile::perception::{Placement, PlacementParams};
 use pile::robot::sim::{ItemState, Scene, SimRobot};
 use pile::robot::{GraspCommand, Robot};
 
@@ -183,9 +185,48 @@ fn thin_and_round_items_lying_down_are_held() {
         let truth = r.last_grasp().unwrap();
         assert_eq!(truth.placed.len(), 1, "{name}: {truth:?} {:?}", r.items());
         // The crayon is delivered, but the fingers read "closed fully" (1 mm) around it: the
-        // finger signal misses it, which counting by perception is to fix (issue 12, item 5).
+        // finger signal misses it. The look at its slot sees it (issue 12, item 5).
         if name != "crayon" {
             assert!(!report.fingers_closed_fully, "{name}: counted: {report:?}");
         }
+        let at = report.placed_at;
+        let obs = r
+            .look_at_placement(at)
+            .unwrap()
+            .expect("the simulator looks");
+        let look = Placement::look(&obs, at, &PlacementParams::default()).unwrap();
+        assert!(look.arrived(None, at, 0.04), "{name}: not seen at {at:?}");
     }
+}
+
+/// An empty grasp brings nothing to its slot, and an item that was already at a slot at the
+/// previous look is not counted again.
+#[test]
+fn a_look_at_the_arrangement_area_counts_only_what_arrived() {
+    let params = PlacementParams::default();
+    let mut r = robot(BOX, 0.0);
+    r.world_mut()
+        .place(pile::robot::sim::ItemId(0), 0.05, -0.02, 0.0);
+    r.world_mut().settle(2.0);
+    // Nothing at (-0.1, 0.1): the fingers close on air and nothing reaches slot 1.
+    let empty = r.grasp_and_place(&grasp_at(-0.1, 0.1, 0.0)).unwrap();
+    assert!(empty.fingers_closed_fully, "{empty:?}");
+    let at = empty.placed_at;
+    let obs = r.look_at_placement(at).unwrap().unwrap();
+    let before = Placement::look(&obs, at, &params).unwrap();
+    assert!(
+        !before.arrived(None, at, params.radius),
+        "{:?}",
+        before.scene.units.len()
+    );
+    // The box reaches slot 2; a look sees it there, and a later look with that one as its
+    // previous does not count it a second time.
+    let full = r.grasp_and_place(&grasp_at(0.05, -0.02, 0.0)).unwrap();
+    let at = full.placed_at;
+    let obs = r.look_at_placement(at).unwrap().unwrap();
+    let after = Placement::look(&obs, at, &params).unwrap();
+    assert!(after.arrived(Some(&before), at, params.radius));
+    assert!(!after.arrived(Some(&after), at, params.radius));
+    // Each look is charged robot time, as long as an observation.
+    assert_eq!(r.clock().looks, 2);
 }

@@ -123,7 +123,7 @@ pub enum LastAttr {
     Matched,
     /// Whether it removed the target (a grasp that lifted something).
     Removed,
-    /// Whether it counted an item (fingers did not close fully).
+    /// Whether it counted an item (fingers did not close fully, or it was seen at its slot).
     Counted,
     /// Single-push likelihood ratio.
     Ratio,
@@ -200,7 +200,7 @@ pub const ATTRS: &[AttrSpec] = attrs![
     Type::Last, "topology", Attr::Last(LastAttr::Topology), Type::Symbol(Family::Topology), false, "What it did to the target's unit: matched, vanished, split, merged or reset.";
     Type::Last, "matched", Attr::Last(LastAttr::Matched), Type::Bool, false, "Whether the target's unit was matched in the new observation.";
     Type::Last, "removed", Attr::Last(LastAttr::Removed), Type::Bool, false, "Whether the last action removed the target (a grasp lifted it).";
-    Type::Last, "counted", Attr::Last(LastAttr::Counted), Type::Bool, false, "Whether the last grasp counted an item (the fingers did not close fully).";
+    Type::Last, "counted", Attr::Last(LastAttr::Counted), Type::Bool, false, "Whether the last grasp counted an item (the fingers did not close fully, or the look at its arrangement slot saw it arrive).";
     Type::Last, "ratio", Attr::Last(LastAttr::Ratio), Type::Number, true, "Likelihood ratio of the last push alone (1 after a grasp).";
     Type::Last, "match_fraction", Attr::Last(LastAttr::MatchFraction), Type::Number, true, "Dense match fraction of the best rigid transform, 0 to 1.";
     Type::Last, "translation", Attr::Last(LastAttr::Translation), Type::Length, true, "Translation of the best rigid transform.";
@@ -386,7 +386,7 @@ pub const ACTIONS: &[ActionSpec] = &[
         name: "grasp",
         kind: ActionKind::Grasp,
         options: &[OptionSpec { name: "opening", ty: Type::Length, default: "9cm", doc: "Gripper opening before closing (PR2: about 9 cm).", sets: None, range: None }],
-        doc: "grasp(unit, opening: length): the complete action, a top-down parallel-jaw grasp at the centroid across the narrow axis, then placing in the arrangement area. An item is counted when the fingers do not close fully.",
+        doc: "grasp(unit, opening: length): the complete action, a top-down parallel-jaw grasp at the centroid across the narrow axis, then placing in the arrangement area. An item is counted when the fingers do not close fully, or, when they do, when a look at the arrangement slot sees it arrive (simulator).",
     },
 ];
 

@@ -5,6 +5,8 @@
 
 use std::time::Instant;
 
+use nalgebra::Point2;
+
 use super::context::LoopContext;
 use super::geometry::{bounds, crop, footprint, heights, other_footprints, top_near};
 use super::observer::{Observer, Stage};
@@ -14,8 +16,8 @@ use crate::eval::{Decision, GraspAction, Interpreter, PushAction, RuntimeError};
 use crate::observation::Observation;
 use crate::perception::matching::{MatchParams, match_target};
 use crate::perception::{
-    EvaluateParams, Evidence, PerceptionError, SceneState, SegmentParams, SpatialUnit, Target,
-    Topology, View, evaluate, segment,
+    EvaluateParams, Evidence, PerceptionError, Placement, PlacementParams, SceneState,
+    SegmentParams, SpatialUnit, Target, Topology, View, evaluate, segment,
 };
 use crate::planning::{Footprint, GraspPlan, GraspPlanner, PlanError, PushPlan, PushPlanner};
 use crate::robot::{GraspReport, Robot, RobotError, Workspace};
@@ -214,6 +216,26 @@ pub fn grasp(
     timed(observer, Stage::Act, || {
         robot.grasp_and_place(&(*plan).into())
     })
+}
+
+/// Count by perception after a grasp whose fingers closed fully: the robot looks at the
+/// arrangement slot where it released (`at`), and an item that arrived there since the
+/// `previous` look is counted. `None` when the robot cannot look there.
+pub fn look_at_placement(
+    robot: &mut dyn Robot,
+    at: Point2<f64>,
+    previous: Option<&Placement>,
+    params: &PlacementParams,
+    observer: &mut dyn Observer,
+) -> Result<Option<(Placement, bool)>, StageError> {
+    let Some(obs) = timed(observer, Stage::Observe, || robot.look_at_placement(at))? else {
+        return Ok(None);
+    };
+    let look = timed(observer, Stage::Segment, || {
+        Placement::look(&obs, at, params)
+    })?;
+    let arrived = look.arrived(previous, at, params.radius);
+    Ok(Some((look, arrived)))
 }
 
 /// Evaluate a push of `target`: match it in the after observation and, unless the strategy

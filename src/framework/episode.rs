@@ -12,7 +12,9 @@ use super::state::LoopState;
 use super::summary::Summary;
 use super::trace::{self, ActRow, Event};
 use crate::eval::{Action, Decision, Interpreter, RuntimeError};
-use crate::perception::{EvaluateParams, LikelihoodModel, SegmentParams};
+use crate::perception::{
+    EvaluateParams, LikelihoodModel, Placement, PlacementParams, SegmentParams,
+};
 use crate::planning::{GraspPlanner, PlanError, PushPlanner};
 use crate::robot::Robot;
 use crate::vocab::{EndReason, PerceptionKind};
@@ -38,6 +40,9 @@ pub struct EpisodeOptions {
     pub grasp: GraspPlanner,
     /// Radius around the grasp centre whose highest point sets the grasp height, metres.
     pub grasp_probe: f64,
+    /// Counting by perception when the fingers closed fully (robots that can look at the
+    /// arrangement area).
+    pub placement: PlacementParams,
 }
 
 /// The cycle limit of `pile run`, `pile demo` and `pile eval` unless told otherwise.
@@ -56,6 +61,7 @@ impl EpisodeOptions {
             push: PushPlanner::default(),
             grasp: GraspPlanner::default(),
             grasp_probe: 0.02,
+            placement: PlacementParams::default(),
         }
     }
 }
@@ -140,6 +146,7 @@ pub fn run_episode(
         options,
         state: LoopState::default(),
         current: None,
+        placement: None,
     };
     let end = match run.cycles(robot, observer) {
         Ok(end) => end,
@@ -179,6 +186,8 @@ struct Run<'a, 'p> {
     options: &'a EpisodeOptions,
     state: LoopState,
     current: Option<Perceived>,
+    /// The last look at the arrangement area.
+    placement: Option<Placement>,
 }
 
 fn record(observer: &mut dyn Observer, event: Event) -> Result<(), Failure> {
@@ -363,7 +372,21 @@ impl Run<'_, '_> {
                 observer.decided(cycle, now, target, &planned);
                 observer.grasping(cycle, unit, robot);
                 let report = cycle::grasp(robot, &plan, observer)?;
-                let counted = !report.fingers_closed_fully;
+                let mut counted = !report.fingers_closed_fully;
+                // Fingers that close fully can still carry a thin item: look where it went.
+                let mut placement = false;
+                if !counted
+                    && let Some((look, arrived)) = cycle::look_at_placement(
+                        robot,
+                        report.placed_at,
+                        self.placement.as_ref(),
+                        &o.placement,
+                        observer,
+                    )?
+                {
+                    (counted, placement) = (arrived, arrived);
+                    self.placement = Some(look);
+                }
                 self.state.grasp_made(counted);
                 let truth = observer.grasped(cycle, counted, robot);
                 record(
@@ -371,6 +394,7 @@ impl Run<'_, '_> {
                     Event::Grasp {
                         cycle,
                         counted,
+                        placement,
                         final_opening: report.final_opening,
                         truth,
                     },

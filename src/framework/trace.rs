@@ -200,8 +200,12 @@ pub enum Event {
     Grasp {
         /// Cycle.
         cycle: u32,
-        /// The fingers did not close fully: an item is counted.
+        /// An item is counted: the fingers did not close fully, or the look at the
+        /// arrangement slot saw it arrive.
         counted: bool,
+        /// Counted by the look at the arrangement slot (the fingers closed fully).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        placement: bool,
         /// Inner finger distance after closing, m.
         final_opening: f64,
         /// Ground truth (simulation only).
@@ -409,10 +413,13 @@ pub fn render(event: &Event) -> String {
         Event::Grasp {
             cycle,
             counted,
+            placement,
             final_opening,
             truth,
         } => {
-            let verdict = if *counted {
+            let verdict = if *placement {
+                "fingers closed: counted at its slot"
+            } else if *counted {
                 "counted"
             } else {
                 "fingers closed: not counted"

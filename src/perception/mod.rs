@@ -7,6 +7,8 @@
 //!   correspondences, cascaded RANSAC rigid transforms, dense colour-aware match fraction
 //!   over the points the after view can see, the shape-based alternative (alone, or when
 //!   the sparse module finds nothing), and the likelihood ratio of a single item.
+//! * [`Placement::look`]: whether a grasp delivered an item to its arrangement slot, for
+//!   counting where finger closure cannot tell.
 //!
 //! One push of the framework loop (paper Fig. 3):
 //!
@@ -49,6 +51,7 @@ pub mod io;
 pub mod likelihood;
 pub mod matching;
 pub mod pcd;
+pub mod placement;
 pub mod plane;
 pub mod rigid;
 pub mod segment;
@@ -65,6 +68,7 @@ pub use evaluate::{
 pub use io::load_observation;
 pub use likelihood::{Accumulated, LikelihoodModel, MotionClass};
 pub use matching::Topology;
+pub use placement::{Placement, PlacementParams};
 pub use segment::{PlaneSource, SegmentParams, segment};
 pub use units::{SceneState, SpatialUnit, UnitId};
 

@@ -15,6 +15,7 @@ pub use command::{GraspCommand, GraspReport, PushCommand, PushReport};
 pub use error::RobotError;
 pub use workspace::Workspace;
 
+use nalgebra::Point2;
 use std::collections::BTreeSet;
 
 use crate::observation::Observation;
@@ -32,6 +33,14 @@ pub trait Robot {
 
     /// Grasps top-down, lifts, carries to the next arrangement slot and releases.
     fn grasp_and_place(&mut self, command: &GraspCommand) -> Result<GraspReport, RobotError>;
+
+    /// Looks at the arrangement area after a grasp-and-place released at `at` (table
+    /// frame): an RGB-D frame with its camera pose, for counting by perception where finger
+    /// closure cannot tell (see [`crate::perception::Placement`]). `None`: this robot cannot
+    /// look there, and finger closure alone counts.
+    fn look_at_placement(&mut self, _at: Point2<f64>) -> Result<Option<Observation>, RobotError> {
+        Ok(None)
+    }
 
     /// The workspace that the guard enforces.
     fn workspace(&self) -> Workspace;

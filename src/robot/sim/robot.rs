@@ -17,6 +17,8 @@ use crate::robot::{
 
 /// Arrangement area beside the workspace (table frame): x range, y range.
 pub const ARRANGEMENT: [[f32; 2]; 2] = [[-0.33, 0.33], [-0.68, -0.33]];
+/// Noise frames of the looks at the arrangement area start here, far from the pile's.
+const LOOK_FRAMES: u64 = 1 << 40;
 /// Height of the tool point while carrying and before descending.
 const CARRY_Z: f32 = 0.20;
 /// Lowest the fingertips go above the table, metres: the pads must reach below the middle
@@ -133,16 +135,20 @@ impl SimRobot {
     /// A noise-free picture of the arrangement area from above (the paper's Fig. 8), without
     /// charging robot time or advancing the observation sequence.
     pub fn render_arrangement(&mut self) -> image::RgbImage {
-        let eye = Vector::new(0.05, -0.28, 0.8);
-        let target = Vector::new(0.05, -0.50, 0.0);
         let intrinsics = crate::observation::Intrinsics::KINECT_V1;
-        let camera = super::Camera::looking(eye, target, intrinsics, false);
-        let saved = std::mem::replace(&mut self.world.camera, camera);
-        let (obs, _) = super::camera::render(&self.world, u64::MAX);
-        self.world.camera = saved;
+        let obs = self.render_from(arrangement_camera(intrinsics, false), u64::MAX);
         image::RgbImage::from_fn(intrinsics.width, intrinsics.height, |u, v| {
             image::Rgb(obs.rgb[obs.index(u, v)])
         })
+    }
+
+    /// Renders the world from `camera` instead of the head camera's usual view, with the
+    /// noise of frame `frame`, leaving the observation sequence as it was.
+    fn render_from(&mut self, camera: super::Camera, frame: u64) -> Observation {
+        let saved = std::mem::replace(&mut self.world.camera, camera);
+        let (obs, _) = super::camera::render(&self.world, frame);
+        self.world.camera = saved;
+        obs
     }
 
     /// Renders a frame with its instance ids without charging robot time (for evaluation).
@@ -332,6 +338,19 @@ impl Robot for SimRobot {
         })
     }
 
+    /// The head turns to the arrangement area and takes one frame (charged as an
+    /// observation). Its noise comes from a sequence of its own, so a look never changes the
+    /// noise of the pile's observations.
+    fn look_at_placement(&mut self, _at: Point2<f64>) -> Result<Option<Observation>, RobotError> {
+        let camera = &self.world.camera;
+        let camera = arrangement_camera(camera.intrinsics, camera.noise);
+        self.clock.look(&self.times);
+        let frame = LOOK_FRAMES + u64::from(self.clock.looks);
+        let mut obs = self.render_from(camera, frame);
+        obs.stamp = self.clock.elapsed;
+        Ok(Some(obs))
+    }
+
     fn workspace(&self) -> Workspace {
         self.world.workspace
     }
@@ -420,4 +439,11 @@ mod tests {
             ]
         );
     }
+}
+
+/// The head camera turned down to the arrangement area (the view of Fig. 8).
+fn arrangement_camera(intrinsics: crate::observation::Intrinsics, noise: bool) -> super::Camera {
+    let eye = Vector::new(0.05, -0.28, 0.8);
+    let target = Vector::new(0.05, -0.50, 0.0);
+    super::Camera::looking(eye, target, intrinsics, noise)
 }

@@ -34,6 +34,9 @@ pub struct RobotClock {
     pub pushes: u32,
     /// Grasp-and-place actions executed.
     pub grasps: u32,
+    /// Looks at the arrangement area (counting by perception).
+    #[serde(default)]
+    pub looks: u32,
 }
 
 impl RobotClock {
@@ -49,6 +52,14 @@ impl RobotClock {
         self.pushes += 1;
         self.elapsed += t.push;
         t.push
+    }
+
+    /// Charges one look at the arrangement area: the head turns and the camera captures,
+    /// as long as an observation.
+    pub fn look(&mut self, t: &ActionTimes) -> f64 {
+        self.looks += 1;
+        self.elapsed += t.observe;
+        t.observe
     }
 
     /// Charges one grasp-and-place and returns its duration.
