@@ -31,6 +31,7 @@ fn configs() -> Vec<(&'static str, EvaluateParams)> {
     let mut paper = EvaluateParams::default();
     paper.dense.visibility.enabled = false;
     paper.dense.min_radius_px = 0.0;
+    paper.dense.shading = None;
     paper.features.reference_width = 0;
     paper.shape_fallback = ShapeFallback::Never;
     let visible = EvaluateParams {
@@ -41,8 +42,14 @@ fn configs() -> Vec<(&'static str, EvaluateParams)> {
         shape_fallback: ShapeFallback::Below(f),
         ..EvaluateParams::default()
     };
+    let mut rgb = EvaluateParams::default();
+    rgb.dense.shading = None;
+    let mut rgb_below = below(0.95);
+    rgb_below.dense.shading = None;
     vec![
         ("paper", paper),
+        ("rgb", rgb),
+        ("rgb-below0.95", rgb_below),
         ("no-fallback", visible),
         ("pile", EvaluateParams::default()),
         ("below0.9", below(0.9)),

@@ -25,8 +25,14 @@ pub struct DenseParams {
     /// that the ball holds an after-point however coarse the camera (320 x 240 samples a
     /// surface half as densely as 640 x 480); 0 = `radius` alone.
     pub min_radius_px: f32,
-    /// Largest Euclidean RGB distance of "similar colour" (0-441).
+    /// Largest Euclidean RGB distance of "similar colour" (0-441), after the brightness
+    /// scaling of `shading` when it is given.
     pub color_tolerance: f32,
+    /// A surface that turns towards or away from the light changes brightness, not hue: the
+    /// before colour may be scaled by a factor in `[1 / shading, shading]` to match (`None`:
+    /// plain RGB distance, the paper's). Without it a ball that rolls, or a box that tips,
+    /// fails the colour test on the very points its true motion maps right.
+    pub shading: Option<f32>,
     /// The before-cloud is subsampled (deterministic stride) to at most this many points.
     pub max_points: usize,
     /// Points the after view cannot see leave the denominator.
@@ -39,11 +45,18 @@ impl Default for DenseParams {
             radius: 0.006,
             min_radius_px: 3.0,
             color_tolerance: 50.0,
+            shading: Some(SHADING),
             max_points: 3000,
             visibility: VisibilityParams::default(),
         }
     }
 }
+
+/// Largest brightness change of a surface point between two views that the colour test
+/// allows by default: the simulator's Lambert shading (0.35 + 0.65 cos) changes a point's
+/// brightness by up to 1.6 times when it turns by 50 degrees, the roll of a 4.4 cm ball
+/// pushed 2 cm.
+pub const SHADING: f32 = 2.0;
 
 /// The after side of a dense match: its observation, how its camera frame maps to the
 /// evaluation frame, and which pixels belong to the after target (all when `None`).
@@ -158,7 +171,7 @@ pub fn dense_match(
                 let px = (x as f32 - k.cx as f32) * z / k.fx as f32;
                 let py = (y as f32 - k.cy as f32) * z / k.fy as f32;
                 let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
-                if d2 <= r2 && color_distance2(color, &obs.rgb[i]) <= c2 {
+                if d2 <= r2 && color_distance2(color, &obs.rgb[i], params.shading) <= c2 {
                     hit = true;
                     break 'window;
                 }
@@ -189,8 +202,36 @@ pub fn dense_match(
     out
 }
 
-fn color_distance2(a: &[u8; 3], b: &[u8; 3]) -> f32 {
-    (0..3)
-        .map(|k| (f32::from(a[k]) - f32::from(b[k])).powi(2))
-        .sum()
+/// Squared RGB distance from `a` to `b`; with `shading`, from `a` scaled by the factor in
+/// `[1 / shading, shading]` that brings it closest to `b` (a change of brightness only).
+fn color_distance2(a: &[u8; 3], b: &[u8; 3], shading: Option<f32>) -> f32 {
+    let (a, b) = (a.map(f32::from), b.map(f32::from));
+    let scale = shading.map_or(1.0, |limit| {
+        let aa: f32 = a.iter().map(|x| x * x).sum();
+        let ab: f32 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        if aa < 1.0 {
+            1.0
+        } else {
+            (ab / aa).clamp(1.0 / limit, limit)
+        }
+    });
+    (0..3).map(|k| (scale * a[k] - b[k]).powi(2)).sum()
+}
+
+#[cfg(test)]
+mod color_tests {
+    use super::color_distance2;
+
+    #[test]
+    fn shading_forgives_brightness_not_hue() {
+        let lit = [200, 230, 60];
+        let shaded = [130, 150, 39]; // the same surface at 0.65 of the light
+        let white = [160, 160, 160];
+        assert!(color_distance2(&lit, &shaded, None).sqrt() > 50.0);
+        assert!(color_distance2(&lit, &shaded, Some(2.0)).sqrt() < 5.0);
+        assert!(color_distance2(&lit, &white, Some(2.0)).sqrt() > 50.0);
+        // Brighter than the limit allows: still different.
+        assert!(color_distance2(&[40, 40, 40], &[200, 200, 200], Some(2.0)).sqrt() > 50.0);
+        assert_eq!(color_distance2(&[0, 0, 0], &[3, 4, 0], Some(2.0)), 25.0);
+    }
 }
