@@ -7,16 +7,20 @@ use std::time::Instant;
 
 use pile::check::Program;
 use pile::eval::Interpreter;
-use pile::experiment::plots::{self, Bars};
+use pile::experiment::shard::{Evaluation, MANIFEST, Manifest, Shard};
 use pile::experiment::{self, EvalOptions, ExperimentError, report};
 use pile::framework::DEFAULT_MAX_CYCLES;
 use pile::perception::LikelihoodModel;
 
-use super::output::{bar, command_line, cores, fail, load, write};
+use super::eval_report::{JSON, TABLE2, failures, report_files, write_report};
+use super::output::{bar, cores, fail, load, write};
 
 /// `pile eval`'s arguments.
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
+    #[command(subcommand)]
+    command: Option<Command>,
     /// Strategy files; every strategy in them is one set of columns.
     #[arg(long, num_args = 1.., required = true)]
     strategies: Vec<PathBuf>,
@@ -38,12 +42,30 @@ pub struct Args {
     /// The likelihood model (TOML, as `pile train` writes it; default: the shipped one).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices of the episode list (round-robin: episodes
+    /// K, K+N, K+2N, ... from 1); `--out` then gets that slice's results.json, traces and
+    /// arrangements and a shard.json, for `pile eval merge`.
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    shard: Option<Shard>,
     /// Output directory: table2.md, results.csv, results.json, figures, traces.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Subcommand)]
+enum Command {
+    /// Put the shards of one `pile eval --shard K/N` evaluation together: the same report
+    /// as one unsharded run.
+    Merge(super::eval_merge::Args),
 }
 
 pub fn run(args: &Args) -> ExitCode {
+    if let Some(Command::Merge(merge)) = &args.command {
+        return super::eval_merge::run(merge);
+    }
+    let Some(out) = &args.out else {
+        return super::output::usage(&"--out is required");
+    };
     let seeds = match experiment::eval::parse_seeds(&args.seeds) {
         Ok(s) => s,
         Err(e) => {
@@ -84,50 +106,50 @@ pub fn run(args: &Args) -> ExitCode {
         jobs: args.jobs.unwrap_or_else(cores),
         max_cycles: args.max_cycles,
         downscale: args.downscale,
-        out: Some(args.out.clone()),
+        out: Some(out.clone()),
+        shard: args.shard,
     };
+    let names: Vec<&str> = interpreters
+        .iter()
+        .map(|i| i.strategy().name.as_str())
+        .collect();
+    let evaluation =
+        match Evaluation::new(&args.strategies, &names, &options, args.model.as_deref()) {
+            Ok(e) => e,
+            Err(e) => return fail(&e),
+        };
     // Before any episode runs: no output of the evaluation may replace one of its inputs.
     let mut inputs: Vec<&Path> = args.strategies.iter().map(PathBuf::as_path).collect();
     inputs.extend(args.scenes.iter().map(PathBuf::as_path));
     inputs.extend(args.model.as_deref());
-    for path in report_files(&args.out) {
+    let outputs = match args.shard {
+        Some(_) => vec![out.join(JSON), out.join(MANIFEST)],
+        None => report_files(out),
+    };
+    for path in outputs {
         if let Err(e) = pile::output::check_target(&path, &inputs) {
             return fail(&ExperimentError::from(e));
         }
     }
-    match try_eval(&interpreters, &options, &args.out) {
+    match try_eval(&interpreters, &options, &evaluation, out) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&e),
     }
 }
 
-/// The report files `pile eval` writes in `--out` (besides `traces/` and `arrangements/`),
-/// named once here for the writing and for the check against the inputs.
-const TABLE2: &str = "table2.md";
-const CSV: &str = "results.csv";
-const JSON: &str = "results.json";
-const FIG8: &str = "fig8.png";
-/// The bar charts, each written as `.png` and `.svg`.
-const SINGULATION: &str = "singulation";
-const PUSHES: &str = "pushes_per_item";
-
-fn report_files(out: &Path) -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = [TABLE2, CSV, JSON, FIG8].map(|f| out.join(f)).into();
-    for chart in [SINGULATION, PUSHES] {
-        files.extend(["png", "svg"].map(|ext| out.join(chart).with_extension(ext)));
-    }
-    files
-}
-
 fn try_eval(
     interpreters: &[Interpreter<'_>],
     options: &EvalOptions,
+    evaluation: &Evaluation,
     out: &Path,
 ) -> Result<(), ExperimentError> {
     pile::framework::interrupt::install()
         .map_err(|e| ExperimentError::BadOption(format!("signal handlers: {e}")))?;
     let started = Instant::now();
-    let total = (interpreters.len() * options.scenes.len() * options.seeds.len()) as u64;
+    let total = match options.shard {
+        Some(shard) => Manifest::new(evaluation.clone(), shard).episodes,
+        None => evaluation.plan().len(),
+    } as u64;
     let progress = bar(total, "episodes");
     let results = experiment::eval::run_all(interpreters, options, &|e| {
         progress.inc(1);
@@ -138,70 +160,37 @@ fn try_eval(
     });
     progress.finish_and_clear();
     let results = results?;
-    let table = report::table2(&results);
-    let seeds = &options.seeds;
-    let document = format!(
-        "# Table II, simulated\n\nMade by `{}`.\n\nCounts are means per episode over {} seed{} \
-         ({}..{}); rates are pooled over every grasp or item of a column; a strategy's total is \
-         one run of every scene. Time is simulated robot time.\n\n{table}",
-        command_line(),
-        seeds.len(),
-        if seeds.len() == 1 { "" } else { "s" },
-        seeds[0],
-        seeds[seeds.len() - 1],
-    );
-    write(&out.join(TABLE2), &document)?;
-    write(&out.join(CSV), &report::csv(&results))?;
-    write(&out.join(JSON), &report::json(&results))?;
-    let strategies = results.strategies();
-    let scenes = results.scenes();
-    let singulation = report::spreads(&results, |e| {
-        (e.summary.grasp_attempts > 0).then_some(e.summary.single_rate)
-    });
-    plots::bar_chart(
-        &Bars {
-            title: "Singulation rate: single grasps / attempts",
-            y_label: "single grasps / attempts",
-            strategies: &strategies,
-            scenes: &scenes,
-            values: &singulation,
-        },
-        &out.join(SINGULATION),
-    )?;
-    let pushes = report::spreads(&results, |e| e.summary.pushes_per_counted);
-    plots::bar_chart(
-        &Bars {
-            title: "Pushes per counted item",
-            y_label: "pushes / counted",
-            strategies: &strategies,
-            scenes: &scenes,
-            values: &pushes,
-        },
-        &out.join(PUSHES),
-    )?;
-    plots::arrangement_grid(
-        &out.join("arrangements"),
-        &strategies,
-        &scenes,
-        options.seeds[0],
-        &out.join(FIG8),
-    )?;
-    println!("{table}");
     let wall: f64 = results.episodes.iter().map(|e| e.wall_seconds).sum();
-    println!(
-        "{} episodes in {:.1} s wall ({:.1} s per episode on one core); results in {}",
+    let timing = format!(
+        "{} episodes in {:.1} s wall ({:.1} s per episode on one core)",
         results.episodes.len(),
         started.elapsed().as_secs_f64(),
         wall / results.episodes.len().max(1) as f64,
-        out.display()
     );
-    let failed = results.failed().count();
-    if failed > 0 {
-        return Err(ExperimentError::EpisodesFailed {
-            failed,
-            episodes: results.episodes.len(),
-            report: out.join(TABLE2).display().to_string(),
-        });
+    let manifest_path = out.join(MANIFEST);
+    match options.shard {
+        Some(shard) => {
+            // The slice's results, then the manifest: a directory with a manifest is whole.
+            write(&out.join(JSON), &report::json(&results))?;
+            let manifest = Manifest::new(evaluation.clone(), shard);
+            write(&manifest_path, &manifest.to_json())?;
+            println!(
+                "shard {shard}: {timing}; results in {}; put the shards together with \
+                 `pile eval merge DIR... --out DIR`",
+                out.display()
+            );
+            failures(&results, &out.join(JSON))
+        }
+        None => {
+            // A whole run's directory is no shard, even if an earlier run made it one.
+            if manifest_path.exists() {
+                std::fs::remove_file(&manifest_path)
+                    .map_err(|e| ExperimentError::io(&manifest_path, e))?;
+            }
+            let table = write_report(&results, evaluation, out)?;
+            println!("{table}");
+            println!("{timing}; results in {}", out.display());
+            failures(&results, &out.join(TABLE2))
+        }
     }
-    Ok(())
 }

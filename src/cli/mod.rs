@@ -12,6 +12,8 @@ mod compare;
 mod decide;
 mod demo;
 mod eval;
+mod eval_merge;
+mod eval_report;
 mod output;
 mod perceive;
 mod record;

@@ -57,6 +57,15 @@ pub enum ExperimentError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// Shards that `pile eval merge` cannot put together (the message says why).
+    #[error("{}: {problem}", dir.display())]
+    #[diagnostic(code(pile::experiment::shard))]
+    Shard {
+        /// The shard directory at fault.
+        dir: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
     /// A results file or a plot is malformed.
     #[error("{}: {problem}", path.display())]
     #[diagnostic(code(pile::experiment::file))]

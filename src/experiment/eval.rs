@@ -32,6 +32,8 @@ pub struct EvalOptions {
     /// Where to write each episode's JSON-lines trace and final arrangement picture
     /// (`traces/` and `arrangements/` below it); `None` keeps nothing but the results.
     pub out: Option<PathBuf>,
+    /// Only this slice of the episode list (`pile eval --shard K/N`; see `shard`).
+    pub shard: Option<super::shard::Shard>,
 }
 
 /// One episode's scored result, as `results.json` holds it.
@@ -206,6 +208,9 @@ pub fn run_all(
                 plan.push((s, scene, seed));
             }
         }
+    }
+    if let Some(shard) = options.shard {
+        plan = shard.slice(plan);
     }
     let pool = super::pool(options.jobs)?;
     let episodes = pool.install(|| {

@@ -4,12 +4,14 @@
 
 mod error;
 pub mod eval;
+pub mod merge;
 mod outcome;
 pub mod plots;
 pub mod report;
 pub mod roc;
 mod score;
 pub mod sequences;
+pub mod shard;
 pub mod train;
 mod train_output;
 pub mod validation;
