@@ -145,6 +145,13 @@ fn try_eval(
 ) -> Result<(), ExperimentError> {
     pile::framework::interrupt::install()
         .map_err(|e| ExperimentError::BadOption(format!("signal handlers: {e}")))?;
+    // A directory holds a shard.json only when one shard run wrote all of it: not after an
+    // unsharded run, nor while a shard runs (an earlier one's manifest would vouch for
+    // results being replaced).
+    let manifest_path = out.join(MANIFEST);
+    if manifest_path.exists() {
+        std::fs::remove_file(&manifest_path).map_err(|e| ExperimentError::io(&manifest_path, e))?;
+    }
     let started = Instant::now();
     let total = match options.shard {
         Some(shard) => Manifest::new(evaluation.clone(), shard).episodes,
@@ -160,14 +167,14 @@ fn try_eval(
     });
     progress.finish_and_clear();
     let results = results?;
-    let wall: f64 = results.episodes.iter().map(|e| e.wall_seconds).sum();
+    // An empty shard's sum is -0.0, which would print as "-0.0 s".
+    let wall: f64 = 0.0 + results.episodes.iter().map(|e| e.wall_seconds).sum::<f64>();
     let timing = format!(
         "{} episodes in {:.1} s wall ({:.1} s per episode on one core)",
         results.episodes.len(),
         started.elapsed().as_secs_f64(),
         wall / results.episodes.len().max(1) as f64,
     );
-    let manifest_path = out.join(MANIFEST);
     match options.shard {
         Some(shard) => {
             // The slice's results, then the manifest: a directory with a manifest is whole.
@@ -182,11 +189,6 @@ fn try_eval(
             failures(&results, &out.join(JSON))
         }
         None => {
-            // A whole run's directory is no shard, even if an earlier run made it one.
-            if manifest_path.exists() {
-                std::fs::remove_file(&manifest_path)
-                    .map_err(|e| ExperimentError::io(&manifest_path, e))?;
-            }
             let table = write_report(&results, evaluation, out)?;
             println!("{table}");
             println!("{timing}; results in {}", out.display());
