@@ -367,6 +367,16 @@ fn merge_refuses_shards_that_do_not_make_one_evaluation() {
         e.contains("no_trace/traces/grasp_only-green_box-2.jsonl"),
         "{e}"
     );
+    let evil = copy("evil");
+    let text = std::fs::read_to_string(evil.join("shard.json")).unwrap();
+    let escaping = text.replacen("\"green_box\"", "\"../green_box\"", 1);
+    assert_ne!(text, escaping);
+    std::fs::write(evil.join("shard.json"), escaping).unwrap();
+    let e = said(merge(&[&evil, &a1], &out));
+    assert!(
+        e.contains("evil/shard.json") && e.contains("`../green_box`"),
+        "{e}"
+    );
     // A whole run's directory is no shard; a shard cannot be the merge's output.
     let e = said(merge(&[&a1, &out], &root.join("again")));
     assert!(e.contains("merged") && e.contains("--shard K/N"), "{e}");
