@@ -292,3 +292,95 @@ fn perceive_and_compare_on_recorded_data() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("no/such.pcd"), "{}", stderr(&out));
 }
+
+/// `pile bench --json` on a tiny configuration: every stage has figures from real calls, the
+/// real clouds are measured or said to be absent. Figures are checked for form, not speed.
+#[test]
+fn bench_json_reports_every_stage_with_figures() {
+    let out = pile(&[
+        "bench",
+        "--json",
+        "--repeats",
+        "1",
+        "--cycles",
+        "3",
+        "--downscale",
+        "4",
+        "--scene",
+        "scenes/demo.toml",
+        // A push, then a grasp: every stage runs in three cycles.
+        "--set",
+        "min_pushes=1",
+        "--set",
+        "ratio=0",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: pile::bench::BenchReport = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report.strategy, "adaptive");
+    let [scene] = report.scenes.as_slice() else {
+        panic!("one scene: {report:?}")
+    };
+    assert_eq!((scene.scene.as_str(), scene.items), ("demo", 5));
+    assert_eq!((scene.width, scene.height), (160, 120));
+    let names: Vec<&str> = scene.figures.iter().map(|f| f.stage.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "settle", "render", "observe", "segment", "decide", "push", "grasp", "evaluate",
+            "cycle"
+        ]
+    );
+    for f in &scene.figures {
+        assert!(f.samples > 0, "{f:?}");
+        let (lo, mid, hi) = (f.min_ms.unwrap(), f.median_ms.unwrap(), f.max_ms.unwrap());
+        assert!(
+            lo >= 0.0 && lo <= mid && mid <= hi && hi.is_finite(),
+            "{f:?}"
+        );
+    }
+    // Three cycles; one observation more than cycles (the first one).
+    let samples = |name: &str| {
+        scene
+            .figures
+            .iter()
+            .find(|f| f.stage == name)
+            .unwrap()
+            .samples
+    };
+    assert_eq!(samples("cycle"), 3);
+    assert_eq!(samples("observe"), 4);
+    assert_eq!(samples("push") + samples("grasp"), 3);
+    assert_eq!(scene.episodes.len(), 1);
+    assert_eq!(scene.episodes[0].end, "cycle_limit");
+    match pile::perception::real_data_dir() {
+        Some(_) => {
+            assert!(report.real.absent.is_none());
+            assert_eq!(report.real.clouds.len(), 2);
+            for c in &report.real.clouds {
+                assert!(c.missing.is_some() || c.segment.samples == 1, "{c:?}");
+            }
+        }
+        None => assert!(
+            report
+                .real
+                .absent
+                .as_deref()
+                .unwrap()
+                .contains("no real data")
+        ),
+    }
+}
+
+#[test]
+fn bench_refuses_zero_repeats_and_a_missing_scene() {
+    let out = pile(&["bench", "--repeats", "0", "--no-real"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 1"));
+    let out = pile(&["bench", "--scene", "scenes/nope.toml", "--no-real"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nope.toml"));
+}

@@ -77,7 +77,25 @@ fn eval_runs_two_strategies_on_one_scene_and_agrees_with_pile_run() {
             "2",
             "--json",
         ]));
-        let summary: serde_json::Value = serde_json::from_str(run.trim()).unwrap();
+        let mut summary: serde_json::Value = serde_json::from_str(run.trim()).unwrap();
+        // Wall-clock seconds per stage, apart from the deterministic keys, in both outputs.
+        let timings = summary.as_object_mut().unwrap().remove("timings").unwrap();
+        let recorded = serde_json::to_value(e.timings).unwrap();
+        for stage in ["observe", "segment", "decide", "push", "grasp", "evaluate"] {
+            assert!(
+                timings[stage].as_f64().unwrap() >= 0.0,
+                "{stage}: {timings}"
+            );
+            assert!(
+                recorded[stage].as_f64().unwrap() >= 0.0,
+                "{stage}: {recorded}"
+            );
+        }
+        assert!(timings["observe"].as_f64().unwrap() > 0.0, "{timings}");
+        assert!(
+            e.timings.observe > 0.0 && e.timings.segment > 0.0,
+            "{recorded}"
+        );
         let ours = serde_json::to_value(&e.summary).unwrap();
         assert_eq!(summary, ours, "{}", e.strategy);
         let trace = dir

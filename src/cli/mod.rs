@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod builtins;
 mod check;
 mod compare;
@@ -53,6 +54,9 @@ enum Command {
     Eval(eval::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
+    /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
+    /// real clouds.
+    Bench(bench::Args),
 }
 
 /// Parses the command line and runs the command.
@@ -69,5 +73,6 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Bench(a) => bench::run(&a),
     }
 }

@@ -203,6 +203,15 @@ impl Observer for Pictures {
     }
 }
 
+/// `pile run --json`: the summary's deterministic keys, then the wall-clock seconds per
+/// stage in their own object (they alone differ between two runs of one episode).
+#[derive(serde::Serialize)]
+struct RunJson<'a> {
+    #[serde(flatten)]
+    summary: &'a pile::framework::Summary,
+    timings: pile::framework::StageSeconds,
+}
+
 pub fn run(args: &Args) -> ExitCode {
     exit(try_run(args))
 }
@@ -303,7 +312,11 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     }
     let s = &result.summary;
     if args.json {
-        println!("{}", serde_json::to_string(s).expect("json"));
+        let json = RunJson {
+            summary: s,
+            timings: timings.seconds(),
+        };
+        println!("{}", serde_json::to_string(&json).expect("json"));
     } else {
         println!("\n{}", pile::framework::summary_table(s));
         eprintln!("wall time per stage: {timings}");

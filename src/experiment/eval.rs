@@ -10,7 +10,9 @@ use rayon::prelude::*;
 use super::error::ExperimentError;
 use super::{GraspRecord, Scoring, Summary};
 use crate::eval::Interpreter;
-use crate::framework::{EpisodeOptions, JsonLines, Observer, Observers, run_episode};
+use crate::framework::{
+    EpisodeOptions, JsonLines, Observer, Observers, StageSeconds, Timings, run_episode,
+};
 use crate::perception::LikelihoodModel;
 use crate::robot::sim::{Scene, SimRobot};
 
@@ -54,6 +56,11 @@ pub struct EpisodeRecord {
     /// Wall time of the episode, seconds (not part of any table: it depends on the machine).
     #[serde(default)]
     pub wall_seconds: f64,
+    /// Wall-clock seconds per stage of the loop (observe, segment, decide, push, grasp,
+    /// evaluate), summed over the episode: like `wall_seconds`, machine-dependent and the
+    /// only other field that differs between two runs of the same episode.
+    #[serde(default)]
+    pub timings: StageSeconds,
     /// Why the episode failed (an error or a panic), when it did: its summary is then empty,
     /// with `end = "failed"`, and the tables leave it out of their sums and list it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -74,6 +81,7 @@ impl EpisodeRecord {
             grasps: Vec::new(),
             items: Vec::new(),
             wall_seconds: 0.0,
+            timings: StageSeconds::default(),
             error: Some(error),
         }
     }
@@ -253,6 +261,11 @@ pub fn run_one(
     }
     let stem = format!("{strategy}-{scene_name}-{seed}");
     let mut scoring = Scoring::default();
+    let mut timings = Timings::default();
+    let mut watch = Watch {
+        scoring: &mut scoring,
+        timings: &mut timings,
+    };
     let result = match &options.out {
         Some(out) => {
             let path = out.join("traces").join(format!("{stem}.jsonl"));
@@ -263,7 +276,7 @@ pub fn run_one(
                 &mut robot,
                 &episode,
                 &scene_name,
-                &mut scoring,
+                &mut watch,
                 &mut sink,
             )
             .map_err(|e| ExperimentError::io(&path, e))?;
@@ -275,7 +288,7 @@ pub fn run_one(
             &mut robot,
             &episode,
             &scene_name,
-            &mut scoring,
+            &mut watch,
             &mut (),
         )
         .map_err(|e| ExperimentError::io("(trace)", e))?,
@@ -292,8 +305,15 @@ pub fn run_one(
         grasps: scoring.grasps,
         items: robot.world().items.iter().map(|i| i.name.clone()).collect(),
         wall_seconds: start.elapsed().as_secs_f64(),
+        timings: timings.seconds(),
         error: None,
     })
+}
+
+/// The observers of every episode: scoring and the wall time per stage.
+struct Watch<'a> {
+    scoring: &'a mut Scoring,
+    timings: &'a mut Timings,
 }
 
 fn run(
@@ -301,11 +321,11 @@ fn run(
     robot: &mut SimRobot,
     options: &EpisodeOptions,
     scene: &str,
-    scoring: &mut Scoring,
+    watch: &mut Watch<'_>,
     sink: &mut dyn Observer,
 ) -> std::io::Result<crate::framework::EpisodeResult> {
     // Scoring first: the trace sink then sees the grasps' truth and the lost items.
-    let mut observers = Observers::new(vec![scoring, sink]);
+    let mut observers = Observers::new(vec![&mut *watch.scoring, &mut *watch.timings, sink]);
     run_episode(interp, robot, options, scene, &mut observers)
 }
 

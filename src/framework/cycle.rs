@@ -202,7 +202,7 @@ pub fn push(
     plan: &PushPlan,
     observer: &mut dyn Observer,
 ) -> Result<(), RobotError> {
-    timed(observer, Stage::Act, || robot.push(&(*plan).into())).map(|_| ())
+    timed(observer, Stage::Push, || robot.push(&(*plan).into())).map(|_| ())
 }
 
 /// Act: grasp as planned and place what was lifted in the arrangement area.
@@ -211,7 +211,7 @@ pub fn grasp(
     plan: &GraspPlan,
     observer: &mut dyn Observer,
 ) -> Result<GraspReport, RobotError> {
-    timed(observer, Stage::Act, || {
+    timed(observer, Stage::Grasp, || {
         robot.grasp_and_place(&(*plan).into())
     })
 }

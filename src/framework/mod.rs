@@ -26,7 +26,7 @@ pub use episode::{DEFAULT_MAX_CYCLES, EpisodeOptions, EpisodeResult, run_episode
 pub use observer::{Observer, Observers, Stage};
 pub use options::evaluate_params;
 pub use summary::{OutcomeCounts, Summary};
-pub use timing::Timings;
+pub use timing::{STAGES, StageSeconds, Timings};
 
 /// An episode's Table II rows as text.
 pub fn summary_table(s: &Summary) -> String {

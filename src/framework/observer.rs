@@ -25,8 +25,10 @@ pub enum Stage {
     Segment,
     /// The strategy's decision.
     Decide,
-    /// Robot motions (the simulator's physics here).
-    Act,
+    /// A push, from the approach to the retreat (the simulator's physics here).
+    Push,
+    /// A grasp and the placing of what it lifted (the simulator's physics here).
+    Grasp,
     /// Evaluation of a push.
     Evaluate,
 }
