@@ -64,6 +64,7 @@ pub fn run(
         .iter()
         .map(|p| Scene::load(p).map_err(ExperimentError::from))
         .collect::<Result<Vec<_>, _>>()?;
+    let load_before = report::load_average();
     let mut out = Vec::new();
     for scene in scenes {
         progress(&format!("scene {}", scene.name));
@@ -84,6 +85,7 @@ pub fn run(
         opencv_threads: opencv::core::get_num_threads().unwrap_or(0),
         repeats: options.repeats,
         cycles: options.cycles,
+        load: [load_before, report::load_average()],
         scenes: out,
         real,
     })

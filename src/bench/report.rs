@@ -133,6 +133,9 @@ pub struct BenchReport {
     pub repeats: u32,
     /// Cycles per episode.
     pub cycles: u32,
+    /// The machine's load averages (1, 5, 15 min) before and after, from /proc/loadavg
+    /// where there is one: wall times above about the core count's load are inflated.
+    pub load: [Option<[f64; 3]>; 2],
     /// Per scene.
     pub scenes: Vec<SceneBench>,
     /// The real clouds.
@@ -146,26 +149,33 @@ impl BenchReport {
             Some(Figure {
                 median_ms: Some(m),
                 samples,
+                min_ms: Some(lo),
                 ..
-            }) => format!("{m:>9.1} ({samples:>3})"),
-            _ => format!("{:>9} ({:>3})", "-", 0),
+            }) => format!("{m:>8.1} ({lo:>6.1}, {samples:>3})"),
+            _ => format!("{:>8} ({:>6}, {:>3})", "-", "-", 0),
         };
         let mut out = format!(
             "pile bench: strategy {}, {} seed(s) x {} cycle(s) per scene, {} rayon thread(s), {} OpenCV thread(s)\n\
-             median wall time in ms (samples)\n\n",
-            self.strategy, self.repeats, self.cycles, self.threads, self.opencv_threads
+             median wall time in ms (fastest, samples); load average before {}, after {}\n\n",
+            self.strategy,
+            self.repeats,
+            self.cycles,
+            self.threads,
+            self.opencv_threads,
+            load(self.load[0]),
+            load(self.load[1])
         );
         let _ = write!(out, "{:<10}", "stage");
         for s in &self.scenes {
             let head = format!("{} ({} items, {}x{})", s.scene, s.items, s.width, s.height);
-            let _ = write!(out, " {head:>26}");
+            let _ = write!(out, " {head:>28}");
         }
         out.push_str("  what\n");
         for m in Measure::all() {
             let _ = write!(out, "{:<10}", m.name());
             for s in &self.scenes {
                 let f = s.figures.iter().find(|f| f.stage == m.name());
-                let _ = write!(out, " {:>26}", cell(f));
+                let _ = write!(out, " {:>28}", cell(f));
             }
             let _ = writeln!(out, "  {}", m.meaning());
         }
@@ -213,4 +223,18 @@ impl BenchReport {
         }
         out
     }
+}
+
+/// Load averages as text.
+fn load(l: Option<[f64; 3]>) -> String {
+    l.map_or("unknown".into(), |[a, b, c]| {
+        format!("{a:.2} {b:.2} {c:.2}")
+    })
+}
+
+/// The load averages of /proc/loadavg, if the system has it.
+pub fn load_average() -> Option<[f64; 3]> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let mut it = text.split_whitespace().map(|w| w.parse::<f64>().ok());
+    Some([it.next()??, it.next()??, it.next()??])
 }
