@@ -383,4 +383,26 @@ fn bench_refuses_zero_repeats_and_a_missing_scene() {
     let out = pile(&["bench", "--scene", "scenes/nope.toml", "--no-real"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope.toml"));
+    // Leaving the real clouds out is said, not hidden.
+    let out = pile(&[
+        "bench",
+        "--json",
+        "--no-real",
+        "--repeats",
+        "1",
+        "--cycles",
+        "1",
+        "--downscale",
+        "4",
+        "--scene",
+        "scenes/demo.toml",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: pile::bench::BenchReport = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(report.real.clouds.is_empty());
+    assert!(report.real.absent.unwrap().contains("--no-real"));
 }

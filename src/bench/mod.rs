@@ -37,8 +37,8 @@ pub struct BenchOptions {
     pub cycles: u32,
     /// Camera downscale (1 = 640 x 480), or the scene's own.
     pub downscale: Option<u32>,
-    /// The real data directory (`None`: absent, reported so).
-    pub real_data: Option<PathBuf>,
+    /// The real data directory, or why there is none (reported so).
+    pub real_data: Result<PathBuf, String>,
 }
 
 /// Runs the benchmark with the strategy `interp`; `progress` hears what is being measured.
@@ -71,13 +71,11 @@ pub fn run(
         out.push(bench_scene(interp, scene, options)?);
     }
     let real = match &options.real_data {
-        Some(dir) => {
+        Ok(dir) => {
             progress("real clouds");
             bench_real(dir, options.repeats)?
         }
-        None => RealBench::absent(
-            "no real data: set PILE_REAL_DATA or put it in ../shared/data (segment on real clouds not measured)",
-        ),
+        Err(why) => RealBench::absent(why),
     };
     Ok(BenchReport {
         strategy: interp.strategy().name.clone(),

@@ -72,9 +72,11 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         cycles: args.cycles,
         downscale: downscale(args.downscale)?,
         real_data: if args.no_real {
-            None
+            Err("left out (--no-real)".into())
         } else {
-            pile::perception::real_data_dir()
+            pile::perception::real_data_dir().ok_or_else(|| {
+                "no real data: set PILE_REAL_DATA or put it in ../shared/data".to_string()
+            })
         },
     };
     let quiet = args.json;
