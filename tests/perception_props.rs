@@ -1,5 +1,6 @@
 //! Property tests of the geometric kernels: the fast clustering equals kd-tree region
-//! growing, Kabsch recovers any rigid motion, the hull contains every point.
+//! growing, Kabsch recovers any rigid motion, the hull contains every point and equals the
+//! plain monotone chain.
 
 use nalgebra::{Isometry3, Point2, Point3, Vector3};
 use pile::perception::cluster::{ClusterParams, euclidean_clusters, euclidean_clusters_kdtree};
@@ -15,8 +16,61 @@ fn points(max: usize, span: f32) -> impl Strategy<Value = Vec<Point3<f32>>> {
     })
 }
 
+/// Andrew's monotone chain on every point: what `convex_hull` computed before it dropped
+/// interior points first.
+fn plain_chain(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: &Point2<f64>, a: &Point2<f64>, b: &Point2<f64>| {
+        (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
+    };
+    let mut hull: Vec<Point2<f64>> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let order: Vec<Point2<f64>> = if pass == 0 {
+            pts.clone()
+        } else {
+            pts.iter().rev().copied().collect()
+        };
+        for p in order {
+            while hull.len() >= start + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], &p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn the_hull_equals_the_plain_chain(
+        pts in prop::collection::vec((-0.2f32..0.2, -0.2f32..0.2), 0..400),
+        ring in prop::collection::vec((0.0f32..6.3, 0.09f32..0.1), 0..400),
+        grid in 0usize..40,
+    ) {
+        // f32 coordinates as a unit's are; a noisy ring as a bottle's side seen from above;
+        // a grid with collinear and repeated points.
+        let mut all: Vec<Point2<f64>> = pts
+            .iter()
+            .chain(ring.iter().map(|(a, r)| (r * a.cos(), r * a.sin())).collect::<Vec<_>>().iter())
+            .map(|&(x, y)| Point2::new(f64::from(x), f64::from(y)))
+            .collect();
+        for k in 0..grid * grid {
+            let (i, j) = ((k % grid) as f32 * 0.01, (k / grid) as f32 * 0.01);
+            all.push(Point2::new(f64::from(i), f64::from(j)));
+            all.push(Point2::new(f64::from(i), f64::from(j)));
+        }
+        prop_assert_eq!(convex_hull(all.clone()), plain_chain(all));
+    }
 
     #[test]
     fn grid_clustering_equals_kdtree_region_growing(

@@ -98,8 +98,9 @@ impl Cloud {
     }
 }
 
-/// Camera-frame point of pixel (u, v) at depth `z`.
-fn camera_point(obs: &Observation, u: usize, v: usize, z: f32) -> Point3<f32> {
+/// Camera-frame point of pixel (u, v) at depth `z` (computed in `f64`, stored as `f32`:
+/// every stage that back-projects must use this one so that points agree bit for bit).
+pub(crate) fn camera_point(obs: &Observation, u: usize, v: usize, z: f32) -> Point3<f32> {
     obs.intrinsics
         .back_project(u as f64, v as f64, f64::from(z))
         .cast::<f32>()

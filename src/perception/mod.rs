@@ -41,6 +41,7 @@
 pub mod cli;
 pub mod cloud;
 pub mod cluster;
+pub mod crop;
 pub mod dense;
 pub mod error;
 pub mod evaluate;
@@ -48,6 +49,7 @@ pub mod features;
 pub mod io;
 pub mod likelihood;
 pub mod matching;
+pub mod organised;
 pub mod pcd;
 pub mod plane;
 pub mod rigid;

@@ -91,6 +91,7 @@ pub fn fit_plane(points: &[Point3<f32>], params: &PlaneParams) -> Option<(Plane,
             .map(|_| points[rng.random_range(0..points.len())])
             .collect()
     };
+    let soa = Columns::of(&sample);
     let min_cos = params.max_tilt_deg.to_radians().cos();
     let mut best: Option<(Plane, usize)> = None;
     for _ in 0..params.iterations {
@@ -104,10 +105,7 @@ pub fn fit_plane(points: &[Point3<f32>], params: &PlaneParams) -> Option<(Plane,
         {
             continue;
         }
-        let score = sample
-            .iter()
-            .filter(|p| plane.distance(p).abs() <= params.threshold)
-            .count();
+        let score = soa.within(&plane, params.threshold);
         if best.is_none_or(|(_, s)| score > s) {
             best = Some((plane, score));
         }
@@ -123,6 +121,41 @@ pub fn fit_plane(points: &[Point3<f32>], params: &PlaneParams) -> Option<(Plane,
         inliers = inliers_of(points, &plane, params.threshold);
     }
     (inliers.len() >= 3).then_some((plane, inliers))
+}
+
+/// The sample as three coordinate arrays, so that scoring a hypothesis is a loop the
+/// compiler vectorises.
+struct Columns {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Columns {
+    fn of(points: &[Point3<f32>]) -> Columns {
+        Columns {
+            x: points.iter().map(|p| p.x).collect(),
+            y: points.iter().map(|p| p.y).collect(),
+            z: points.iter().map(|p| p.z).collect(),
+        }
+    }
+
+    /// How many points are within `threshold` of `plane`: the same count as
+    /// `plane.distance(p).abs() <= threshold` (the same operations in the same order).
+    fn within(&self, plane: &Plane, threshold: f32) -> usize {
+        let n = plane.normal;
+        let (x, y, z) = (
+            &self.x[..],
+            &self.y[..self.x.len()],
+            &self.z[..self.x.len()],
+        );
+        let mut count = 0u32;
+        for i in 0..x.len() {
+            let d = n.x * x[i] + n.y * y[i] + n.z * z[i] + plane.d;
+            count += u32::from(d.abs() <= threshold);
+        }
+        count as usize
+    }
 }
 
 /// Indices of the points within `threshold` of `plane`.
@@ -180,6 +213,25 @@ mod tests {
         assert!(inl.len() >= 1600 && inl.len() < 1700, "{}", inl.len());
         let expect = Vector3::new(-0.2, 0.0, 1.0).normalize();
         assert!(plane.normal.dot(&expect).abs() > 0.999);
+    }
+
+    #[test]
+    fn column_scoring_counts_as_the_point_distance_does() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let pts: Vec<Point3<f32>> = (0..5000)
+            .map(|_| Point3::new(rng.random(), rng.random(), rng.random::<f32>() * 0.05))
+            .collect();
+        let cols = Columns::of(&pts);
+        for k in 0..50 {
+            let plane = Plane::through(&pts[k], &pts[k + 50], &pts[k + 100]).unwrap();
+            for threshold in [0.001, 0.01, 0.03] {
+                let expect = pts
+                    .iter()
+                    .filter(|p| plane.distance(p).abs() <= threshold)
+                    .count();
+                assert_eq!(cols.within(&plane, threshold), expect);
+            }
+        }
     }
 
     #[test]

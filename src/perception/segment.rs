@@ -4,9 +4,11 @@ use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vecto
 
 use crate::observation::Observation;
 
-use super::cloud::{Cloud, check_observation};
-use super::cluster::{ClusterParams, euclidean_clusters};
+use super::cloud::check_observation;
+use super::cluster::ClusterParams;
+use super::crop::{CropParams, crop, strided_points};
 use super::error::PerceptionError;
+use super::organised::{Organised, organised_clusters};
 use super::plane::{Plane, PlaneParams, fit_plane};
 use super::units::{SceneState, SpatialUnit, UnitId};
 
@@ -75,32 +77,19 @@ impl Default for SegmentParams {
 /// where no table plane can be fitted gives [`PerceptionError::NoTable`].
 pub fn segment(obs: &Observation, params: &SegmentParams) -> Result<SceneState, PerceptionError> {
     check_observation(obs)?;
-    let camera = Cloud::from_observation(obs);
-    // The plane is fitted and refined on an evenly strided subset: the inlier test itself
-    // is the height crop below, so nothing needs every point's plane distance.
-    let step = camera.len().div_ceil(params.fit_points.max(1)).max(1);
-    let subset: Vec<Point3<f32>> = camera.points.iter().step_by(step).copied().collect();
-    let (plane, table_from_camera) = table(obs, &subset, params)?;
-    let pose = table_from_camera.cast::<f32>();
-    let mut kept = Cloud::default();
-    for i in 0..camera.len() {
-        let p = camera.points[i];
-        if p.coords.norm_squared() > params.max_range * params.max_range {
-            continue;
-        }
-        let t = pose * p;
-        let in_box = params
-            .workspace
-            .is_none_or(|[x0, y0, x1, y1]| t.x >= x0 && t.x <= x1 && t.y >= y0 && t.y <= y1);
-        if t.z > params.min_height && t.z <= params.max_height && in_box {
-            kept.push(t, camera.colors[i], camera.pixels[i]);
-        }
-    }
+    let (plane, table_from_camera) = table(obs, params)?;
+    let kept = crop(obs, &table_from_camera, &params.crop());
+    let organised = Organised {
+        points: &kept.cloud.points,
+        pixels: &kept.cloud.pixels,
+        intrinsics: &obs.intrinsics,
+        min_depth: kept.min_depth,
+    };
     let mut units = Vec::new();
     let mut labels = vec![u32::MAX; obs.depth.len()];
-    for members in euclidean_clusters(&kept.points, &params.cluster) {
+    for members in organised_clusters(&organised, &params.cluster) {
         let id = UnitId(units.len() as u32);
-        let Some(unit) = SpatialUnit::from_cloud(id, kept.select(&members)) else {
+        let Some(unit) = SpatialUnit::from_cloud(id, kept.cloud.select(&members)) else {
             continue;
         };
         if extent(&unit) > params.max_unit_extent {
@@ -119,6 +108,18 @@ pub fn segment(obs: &Observation, params: &SegmentParams) -> Result<SceneState, 
     })
 }
 
+impl SegmentParams {
+    /// The crop part of the parameters.
+    pub fn crop(&self) -> CropParams {
+        CropParams {
+            min_height: self.min_height,
+            max_height: self.max_height,
+            max_range: self.max_range,
+            workspace: self.workspace,
+        }
+    }
+}
+
 /// Longest side of the footprint's axis-aligned box.
 fn extent(u: &SpatialUnit) -> f64 {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -132,9 +133,11 @@ fn extent(u: &SpatialUnit) -> f64 {
 }
 
 /// The table plane (camera frame) and the camera-to-table transform.
-fn table(
+///
+/// The plane is fitted and refined on an evenly strided subset of the valid pixels: the
+/// inlier test itself is the height crop, so nothing needs every point's plane distance.
+pub fn table(
     obs: &Observation,
-    camera: &[Point3<f32>],
     params: &SegmentParams,
 ) -> Result<(Plane, Isometry3<f64>), PerceptionError> {
     let known = match params.plane_source {
@@ -155,7 +158,8 @@ fn table(
         };
         return Ok((plane, pose));
     }
-    let (plane, _) = fit_plane(camera, &params.plane).ok_or_else(|| {
+    let camera = strided_points(obs, params.fit_points);
+    let (plane, _) = fit_plane(&camera, &params.plane).ok_or_else(|| {
         PerceptionError::NoTable(format!(
             "no plane within {:.0} degrees of the camera's up axis among {} valid points",
             params.plane.max_tilt_deg,

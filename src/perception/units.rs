@@ -135,7 +135,8 @@ pub fn principal_axes(points: &[Point3<f32>], c: &Point3<f64>) -> (Matrix3<f64>,
 }
 
 /// Convex hull (Andrew's monotone chain), counter-clockwise, without repeated points.
-pub fn convex_hull(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
+pub fn convex_hull(pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
+    let mut pts = without_interior(pts);
     pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     pts.dedup();
     if pts.len() < 3 {
@@ -163,6 +164,55 @@ pub fn convex_hull(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
         hull.pop();
     }
     hull
+}
+
+/// The points less those strictly inside the octagon of the set's extreme points in eight
+/// directions (Akl-Toussaint). Those are interior to the hull, so the chain, which pops
+/// every point that is not a strictly convex vertex, gives the same hull without them; a
+/// unit's cloud loses almost all its points here before the sort.
+fn without_interior(mut pts: Vec<Point2<f64>>) -> Vec<Point2<f64>> {
+    if pts.len() < 32 || !pts.iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
+        return pts;
+    }
+    // Outward directions in counter-clockwise order, so their extreme points are too.
+    const DIRS: [(f64, f64); 8] = [
+        (-1.0, 0.0),
+        (-1.0, -1.0),
+        (0.0, -1.0),
+        (1.0, -1.0),
+        (1.0, 0.0),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (-1.0, 1.0),
+    ];
+    let mut best = [(f64::NEG_INFINITY, pts[0]); 8];
+    for p in &pts {
+        for (k, (dx, dy)) in DIRS.iter().enumerate() {
+            let s = dx * p.x + dy * p.y;
+            if s > best[k].0 {
+                best[k] = (s, *p);
+            }
+        }
+    }
+    let mut poly: Vec<Point2<f64>> = best.iter().map(|b| b.1).collect();
+    poly.dedup();
+    if poly.len() > 1 && poly[0] == poly[poly.len() - 1] {
+        poly.pop();
+    }
+    if poly.len() < 3 {
+        return pts;
+    }
+    // Points this close to an edge are kept: rounding cannot make a kept vertex interior.
+    let (w, h) = (best[4].0 + best[0].0, best[6].0 + best[2].0);
+    let eps = 1e-9 * (w * w + h * h);
+    let inside = |p: &Point2<f64>| {
+        (0..poly.len()).all(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x) > eps
+        })
+    };
+    pts.retain(|p| !inside(p));
+    pts
 }
 
 /// Area of a simple polygon (shoelace formula).
