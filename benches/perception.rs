@@ -1,5 +1,6 @@
 //! Criterion benchmarks of `segment` and `evaluate` on 640 x 480 frames: the real clouds of
-//! ../shared/data (skipped when absent) and rendered simulated frames.
+//! ../shared/data (skipped when absent), frames of the simulator's Fig. 8 scenes and
+//! analytic renders.
 //!
 //! `taskset -c 0 cargo bench --bench perception` (one core; OpenCV is told to use one thread).
 
@@ -12,11 +13,15 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use pile::observation::Observation;
 use pile::perception::cloud::Cloud;
 use pile::perception::cluster::{ClusterParams, euclidean_clusters, euclidean_clusters_kdtree};
+use pile::perception::crop::crop;
+use pile::perception::organised::{Organised, organised_clusters};
 use pile::perception::plane::fit_plane;
 use pile::perception::{
     EvaluateParams, SceneState, SegmentParams, Target, View, evaluate, load_observation,
     real_data_dir, segment,
 };
+use pile::robot::Robot;
+use pile::robot::sim::{Scene, SimRobot};
 
 fn real(name: &str) -> Option<Observation> {
     let dir = real_data_dir()?;
@@ -52,6 +57,20 @@ fn bench_segment(c: &mut Criterion) {
     g.bench_function("sim_4_boxes", |b| {
         b.iter(|| segment(&sim, &params).unwrap())
     });
+    // A frame of the simulator as the run loop segments it (with its workspace crop).
+    for name in ["fig8a", "fig8c"] {
+        let scene = Scene::load(format!("scenes/{name}.toml")).unwrap();
+        let mut robot = SimRobot::new(scene).unwrap();
+        let w = robot.workspace();
+        let params = SegmentParams {
+            workspace: Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32)),
+            ..SegmentParams::default()
+        };
+        let obs = robot.observe().unwrap();
+        g.bench_function(format!("sim_{name}"), |b| {
+            b.iter(|| segment(&obs, &params).unwrap())
+        });
+    }
     g.finish();
 }
 
@@ -82,6 +101,23 @@ fn bench_stages(c: &mut Criterion) {
     });
     g.bench_function("cluster_grid_all_nonplane", |b| {
         b.iter(|| euclidean_clusters(&rest, &cp))
+    });
+    // What segment clusters: the crop's points, on the image grid and with the cell hash.
+    let seg = SegmentParams::default();
+    let (_, pose) = pile::perception::segment::table(&obs, &seg).unwrap();
+    g.bench_function("crop", |b| b.iter(|| crop(&obs, &pose, &seg.crop())));
+    let kept = crop(&obs, &pose, &seg.crop());
+    let organised = Organised {
+        points: &kept.cloud.points,
+        pixels: &kept.cloud.pixels,
+        intrinsics: &obs.intrinsics,
+        min_depth: kept.min_depth,
+    };
+    g.bench_function("cluster_organised_cropped", |b| {
+        b.iter(|| organised_clusters(&organised, &cp))
+    });
+    g.bench_function("cluster_grid_cropped", |b| {
+        b.iter(|| euclidean_clusters(&kept.cloud.points, &cp))
     });
     g.sample_size(10);
     g.bench_function("cluster_kdtree_all_nonplane", |b| {

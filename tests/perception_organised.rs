@@ -169,7 +169,7 @@ fn with_dropouts(mut obs: Observation, fraction: f64, seed: u64) -> Observation 
     for (i, z) in obs.depth.iter_mut().enumerate() {
         let (u, v) = (i % w, i / w);
         let h = hash(seed ^ hash(i as u64));
-        let hole = hash(seed ^ hash(((u / 6) * 1000 + v / 6) as u64)) % 9 == 0;
+        let hole = hash(seed ^ hash(((u / 6) * 1000 + v / 6) as u64)).is_multiple_of(9);
         let stripe = (u + v / 3) % 23 < 3;
         if (h >> 11) as f64 / (1u64 << 53) as f64 <= fraction || hole || stripe {
             *z = f32::NAN;
