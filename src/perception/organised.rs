@@ -8,10 +8,10 @@
 //! 2. Exact merge: points within the tolerance that are not image neighbours (across a
 //!    dropout hole, an occlusion edge, a thin gap) project at most `reach` pixels apart,
 //!    a bound from the tolerance, the focal lengths and the nearest depth. The image is cut
-//!    into square tiles; the points of one component in one tile are a fragment with a 3-D
-//!    bounding box. Fragments of tiles within reach are compared only when they are still in
-//!    different components and their boxes come within the tolerance, and then point by
-//!    point until a pair within the tolerance joins them.
+//!    into tiles of 16 x 16 pixels; the points of one component in one tile are a fragment
+//!    with a 3-D bounding box. Fragments of tiles within reach are compared only when they
+//!    are still in different components and their boxes come within the tolerance, and then
+//!    point by point until a pair within the tolerance joins them.
 //!
 //! No pair within the tolerance is missed (each is in two fragments whose tiles are within
 //! reach and whose boxes are within the tolerance), and no pair farther apart is joined, so
@@ -24,8 +24,9 @@ use crate::observation::Intrinsics;
 use super::cluster::ClusterParams;
 
 /// Side of a tile in pixels: small enough that a fragment's box is tight, large enough that
-/// the tiles within reach are few.
-const TILE: usize = 8;
+/// the tiles within reach are few (8 and 32 were up to 10 % slower on the Fig. 8 frames and
+/// the real clouds).
+const TILE: usize = 16;
 
 /// A cloud whose points know their pixel in a `width` x `height` depth image.
 #[derive(Debug, Clone, Copy)]
