@@ -224,7 +224,8 @@ fn merged_shards_give_the_report_of_one_unsharded_run_byte_for_byte() {
             "results.json" => {
                 let (x, n) = blank_json(text(bytes));
                 let (y, m) = blank_json(text(merged));
-                assert_eq!((n, m), (8, 8), "one wall_seconds per episode");
+                // Each of the 8 episodes has its `wall_seconds` and its `timings`.
+                assert_eq!((n, m), (16, 16), "two wall-clock fields per episode");
                 assert!(x == y, "results.json differs beyond the wall clock");
             }
             "results.csv" => {

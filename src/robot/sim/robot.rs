@@ -408,6 +408,13 @@ impl GroundTruth for SimRobot {
     }
 }
 
+/// The head camera turned down to the arrangement area (the view of Fig. 8).
+fn arrangement_camera(intrinsics: crate::observation::Intrinsics, noise: bool) -> super::Camera {
+    let eye = Vector::new(0.05, -0.28, 0.8);
+    let target = Vector::new(0.05, -0.50, 0.0);
+    super::Camera::looking(eye, target, intrinsics, noise)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -439,11 +446,4 @@ mod tests {
             ]
         );
     }
-}
-
-/// The head camera turned down to the arrangement area (the view of Fig. 8).
-fn arrangement_camera(intrinsics: crate::observation::Intrinsics, noise: bool) -> super::Camera {
-    let eye = Vector::new(0.05, -0.28, 0.8);
-    let target = Vector::new(0.05, -0.50, 0.0);
-    super::Camera::looking(eye, target, intrinsics, noise)
 }
