@@ -27,7 +27,8 @@ pub struct UnitMemory {
     /// The strategy dropped it as a target (`keep target when` turned false) while it could
     /// still be followed.
     pub given_up: bool,
-    /// Pushes in a row that left it where it was.
+    /// Pushes in a row that left it where it was or moved it less than perception can
+    /// measure (the likelihood model's small motion class).
     pub unmoved: u32,
     /// The match fraction of its last push with evidence (0 without).
     pub last_match: f64,

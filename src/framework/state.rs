@@ -128,11 +128,12 @@ impl LoopState {
                 if let Some((_, r)) = assessed {
                     m.ratio.push(r);
                 }
-                m.unmoved = if matches!(evidence.topology, Topology::Unmoved { .. }) {
-                    m.unmoved + 1
-                } else {
-                    0
-                };
+                // A push that moved the target less than perception can measure (the small
+                // motion class) told as little as one that left it where it was: neither is
+                // repeated as it was.
+                let unmeasured = matches!(evidence.topology, Topology::Unmoved { .. })
+                    || matches!(assessed, Some((MotionClass::Small, _)));
+                m.unmoved = if unmeasured { m.unmoved + 1 } else { 0 };
                 if let Some(f) = match_fraction {
                     m.last_match = f;
                 }
