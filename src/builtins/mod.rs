@@ -98,7 +98,7 @@ pub enum UnitAttr {
     Ratio,
     /// Whether the strategy gave up on it as a target.
     GivenUp,
-    /// Pushes in a row that left it where it was.
+    /// Pushes in a row that left it where it was or moved it too little to measure.
     Unmoved,
     /// Match fraction of its last push with evidence.
     LastMatch,
@@ -194,7 +194,7 @@ pub const ATTRS: &[AttrSpec] = attrs![
     Type::Unit, "pushes_since_grasp", Attr::Unit(UnitAttr::PushesSinceGrasp), Type::Count, false, "Pushes on it since its last grasp attempt (all its pushes if none).";
     Type::Unit, "ratio", Attr::Unit(UnitAttr::Ratio), Type::Number, true, "Cumulative likelihood ratio P(single)/P(multiple) over its pushes since it was last selected (1 without evidence).";
     Type::Unit, "given_up", Attr::Unit(UnitAttr::GivenUp), Type::Bool, false, "Whether the strategy gave up on this unit as a target (`keep target when` turned false) since the loop began to follow it. A split or merge starts a unit's memory afresh.";
-    Type::Unit, "unmoved", Attr::Unit(UnitAttr::Unmoved), Type::Count, false, "Pushes in a row that left this unit where it was.";
+    Type::Unit, "unmoved", Attr::Unit(UnitAttr::Unmoved), Type::Count, false, "Pushes in a row that left this unit where it was or moved it less than perception can measure.";
     Type::Unit, "last_match", Attr::Unit(UnitAttr::LastMatch), Type::Number, true, "Dense match fraction of the last push on this unit that gave evidence (0 without).";
     Type::Last, "action", Attr::Last(LastAttr::Action), Type::Symbol(Family::ActionKind), false, "The last action: none (first cycle), push or grasp.";
     Type::Last, "topology", Attr::Last(LastAttr::Topology), Type::Symbol(Family::Topology), false, "What it did to the target's unit: matched, vanished, split, merged or reset.";
