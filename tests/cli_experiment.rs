@@ -2,29 +2,12 @@
 //! push sequences in the simulator, every output file read back.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use pile::experiment::Results;
 use pile::perception::LikelihoodModel;
 
-fn pile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pile"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("run pile")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+mod common;
+use common::{ok, pile};
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pile-exp-{}-{name}", std::process::id()));

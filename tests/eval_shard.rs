@@ -8,7 +8,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use pile::experiment::Results;
 
@@ -16,24 +16,8 @@ use pile::experiment::Results;
 /// named so (or starting with `timings`, `wall_`).
 const WALL_CLOCK: [&str; 2] = ["wall_seconds", "timings"];
 
-fn pile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pile"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("run pile")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+mod common;
+use common::{ok, pile};
 
 /// The error of a run that must fail with `code`: its stderr, which never shows a panic.
 fn refused(o: &Output, code: i32) -> String {

@@ -1,9 +1,31 @@
-//! Helpers shared by the integration tests: diagnostics rendered as a user sees them,
-//! real-data paths, and a small analytic RGB-D renderer of boxes on a table.
+//! Helpers shared by the integration tests: the `pile` binary run as a user runs it,
+//! diagnostics rendered as a user sees them, real-data paths, and a small analytic RGB-D
+//! renderer of boxes on a table.
 #![allow(dead_code)]
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use pile::observation::{Intrinsics, Observation};
+
+/// Runs the `pile` binary that cargo built for this test, without colours.
+pub fn pile(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pile"))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run pile")
+}
+
+/// The standard output of a run that must have succeeded (else its output, in the panic).
+pub fn ok(o: &std::process::Output) -> String {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
 
 /// The real recorded data folder, or `None` after printing why the test is skipped.
 pub fn real_data(test: &str) -> Option<std::path::PathBuf> {
