@@ -66,7 +66,7 @@ fn scene_frame(name: &str) -> (Observation, SegmentParams) {
     let mut robot = SimRobot::new(scene).expect("robot");
     let w = robot.workspace();
     let params = SegmentParams {
-        workspace: Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32)),
+        workspace: Some(pile::framework::geometry::crop(&w)),
         ..SegmentParams::default()
     };
     (robot.observe().expect("frame"), params)

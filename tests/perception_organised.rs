@@ -145,7 +145,7 @@ fn simulator_frames_segment_as_the_reference_does() {
         let mut robot = SimRobot::new(scene).unwrap();
         let w = robot.workspace();
         let params = SegmentParams {
-            workspace: Some([w.x_min, w.y_min, w.x_max, w.y_max].map(|v| v as f32)),
+            workspace: Some(pile::framework::geometry::crop(&w)),
             ..SegmentParams::default()
         };
         let obs = robot.observe().unwrap();
