@@ -195,7 +195,7 @@ fn thin_and_round_items_lying_down_are_held() {
             .unwrap()
             .expect("the simulator looks");
         let look = Placement::look(&obs, at, &PlacementParams::default()).unwrap();
-        assert!(look.arrived(None, at, 0.04), "{name}: not seen at {at:?}");
+        assert!(look.arrived(None), "{name}: not seen at {at:?}");
     }
 }
 
@@ -214,19 +214,15 @@ fn a_look_at_the_arrangement_area_counts_only_what_arrived() {
     let at = empty.placed_at;
     let obs = r.look_at_placement(at).unwrap().unwrap();
     let before = Placement::look(&obs, at, &params).unwrap();
-    assert!(
-        !before.arrived(None, at, params.radius),
-        "{:?}",
-        before.scene.units.len()
-    );
+    assert!(!before.arrived(None), "{:?}", before.scene.units.len());
     // The box reaches slot 2; a look sees it there, and a later look with that one as its
     // previous does not count it a second time.
     let full = r.grasp_and_place(&grasp_at(0.05, -0.02, 0.0)).unwrap();
     let at = full.placed_at;
     let obs = r.look_at_placement(at).unwrap().unwrap();
     let after = Placement::look(&obs, at, &params).unwrap();
-    assert!(after.arrived(Some(&before), at, params.radius));
-    assert!(!after.arrived(Some(&after), at, params.radius));
+    assert!(after.arrived(Some(&before)));
+    assert!(!after.arrived(Some(&after)));
     // Each look is charged robot time, as long as an observation.
     assert_eq!(r.clock().looks, 2);
 }

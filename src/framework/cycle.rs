@@ -234,7 +234,7 @@ pub fn look_at_placement(
     let look = timed(observer, Stage::Segment, || {
         Placement::look(&obs, at, params)
     })?;
-    let arrived = look.arrived(previous, at, params.radius);
+    let arrived = look.arrived(previous);
     Ok(Some((look, arrived)))
 }
 

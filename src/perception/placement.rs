@@ -44,8 +44,10 @@ impl Default for PlacementParams {
 pub struct Placement {
     /// The units of the whole view (kept for the next look, whose release point is another).
     pub scene: SceneState,
-    /// A unit lies at the release point.
-    pub occupied: bool,
+    /// The release point looked at (table frame).
+    pub at: Point2<f64>,
+    /// How near the release point a unit's centroid must lie (`PlacementParams::radius`).
+    pub radius: f64,
 }
 
 impl Placement {
@@ -62,22 +64,24 @@ impl Placement {
             ..SegmentParams::default()
         };
         seg.cluster.min_points = params.min_points;
-        let scene = segment(obs, &seg)?;
-        let occupied = occupied(&scene, at, params.radius);
-        Ok(Placement { scene, occupied })
+        Ok(Placement {
+            scene: segment(obs, &seg)?,
+            at,
+            radius: params.radius,
+        })
     }
 
-    /// The item arrived: the release point is occupied now and was not at the previous look
-    /// (`None`: no previous look at this point).
-    pub fn arrived(&self, previous: Option<&Placement>, at: Point2<f64>, radius: f64) -> bool {
-        self.occupied && !previous.is_some_and(|p| occupied(&p.scene, at, radius))
+    /// A unit of this look lies at `at`: its centroid within `radius` on the table.
+    pub fn occupied(&self, at: Point2<f64>) -> bool {
+        self.scene
+            .units
+            .iter()
+            .any(|u| (u.centroid.xy() - at).norm() <= self.radius)
     }
-}
 
-/// Some unit of `scene` has its centroid within `radius` of `at` on the table.
-fn occupied(scene: &SceneState, at: Point2<f64>, radius: f64) -> bool {
-    scene
-        .units
-        .iter()
-        .any(|u| (u.centroid.xy() - at).norm() <= radius)
+    /// The item arrived: this look's release point is occupied and was not at the
+    /// `previous` look (`None`: no look before).
+    pub fn arrived(&self, previous: Option<&Placement>) -> bool {
+        self.occupied(self.at) && !previous.is_some_and(|p| p.occupied(self.at))
+    }
 }
