@@ -154,6 +154,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     max_length: 0.04,
                     direction: Direction::Away,
                     height: 0.02,
+                    min_length: pile::planning::MIN_PUSH,
+                    angle: 0.0,
                 };
                 let Ok(plan) = PushPlanner::default().plan(
                     &footprint(unit),

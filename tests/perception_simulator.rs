@@ -120,6 +120,8 @@ impl Bench {
         let action = PushAction {
             unit: EvalUnitId(target.0),
             max_length: 0.04,
+            min_length: pile::planning::MIN_PUSH,
+            angle: 0.0,
             direction: Direction::Away,
             height: 0.02,
         };

@@ -58,6 +58,10 @@ fn contexts() -> Vec<ContextSnapshot> {
         given_up: id == 2,
         unmoved: 0,
         last_match: None,
+        neck: Some(0.1),
+        step: Some(0.0),
+        candidates: 2,
+        trend: None,
     };
     vec![
         ContextSnapshot::default(),

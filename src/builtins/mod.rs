@@ -102,6 +102,14 @@ pub enum UnitAttr {
     Unmoved,
     /// Match fraction of its last push with evidence.
     LastMatch,
+    /// How narrow its footprint is at its weakest joint.
+    Neck,
+    /// Height step across its weakest joint.
+    Step,
+    /// Candidate transforms its last push found.
+    Candidates,
+    /// Product of its last two single-push ratios.
+    Trend,
 }
 
 impl UnitAttr {
@@ -196,6 +204,10 @@ pub const ATTRS: &[AttrSpec] = attrs![
     Type::Unit, "given_up", Attr::Unit(UnitAttr::GivenUp), Type::Bool, false, "Whether the strategy gave up on this unit as a target (`keep target when` turned false) since the loop began to follow it. A split or merge starts a unit's memory afresh.";
     Type::Unit, "unmoved", Attr::Unit(UnitAttr::Unmoved), Type::Count, false, "Pushes in a row that left this unit where it was or moved it less than perception can measure.";
     Type::Unit, "last_match", Attr::Unit(UnitAttr::LastMatch), Type::Number, true, "Dense match fraction of the last push on this unit that gave evidence (0 without).";
+    Type::Unit, "neck", Attr::Unit(UnitAttr::Neck), Type::Number, false, "How much narrower the footprint is at its weakest joint than its convex hull there, 0-1 (0: convex, as one item is; near 1: two items that barely touch). The joint is where `push(u, direction: joint)` pushes along.";
+    Type::Unit, "step", Attr::Unit(UnitAttr::Step), Type::Length, false, "Height step across its weakest joint (two touching items seldom have one height; 0 for a flat top).";
+    Type::Unit, "candidates", Attr::Unit(UnitAttr::Candidates), Type::Count, true, "Candidate rigid transforms the last push on it found (sparse and shape-based; several when its parts moved differently, 0 without).";
+    Type::Unit, "trend", Attr::Unit(UnitAttr::Trend), Type::Number, true, "Product of the single-push likelihood ratios of its last two pushes with evidence (1 without): above 1 the evidence is turning toward one item, below 1 toward several.";
     Type::Last, "action", Attr::Last(LastAttr::Action), Type::Symbol(Family::ActionKind), false, "The last action: none (first cycle), push or grasp.";
     Type::Last, "topology", Attr::Last(LastAttr::Topology), Type::Symbol(Family::Topology), false, "What it did to the target's unit: matched, vanished, split, merged or reset.";
     Type::Last, "matched", Attr::Last(LastAttr::Matched), Type::Bool, false, "Whether the target's unit was matched in the new observation.";
@@ -247,6 +259,13 @@ pub const SYMBOLS: &[SymbolSpec] = symbols![
     Motion::Large "A large translation (the paper's second motion class).";
     Direction::Away "The paper's planner: toward the centroid through the boundary point with the largest forward and smallest backward clearance.";
     Direction::Random "Through a seeded random footprint boundary point toward the centroid.";
+    Direction::Along "Along the footprint's principal (long) axis, through the centroid (the freer way of the two).";
+    Direction::Across "Across the principal axis, through the centroid: the way a row of touching items shears apart.";
+    Direction::Free "Toward the most free space: the contact with the largest forward clearance.";
+    Direction::Outward "Away from the centre of everything on the table (the pile's centre).";
+    Direction::Untried "The contact whose direction is farthest from every push tried on this unit since it was chosen (away for the first).";
+    Direction::Joint "Along the unit's weakest joint (a neck of its footprint or a height step), through the middle of its smaller side, so that the two sides shear apart; across the principal axis when the unit is too small to cut.";
+    Direction::Angle "At the table-frame angle of the `angle` option (0deg = +x, 90deg = +y).";
 ];
 
 /// The symbol called `name`.
@@ -377,10 +396,12 @@ pub const ACTIONS: &[ActionSpec] = &[
         kind: ActionKind::Push,
         options: &[
             OptionSpec { name: "max", ty: Type::Length, default: "4cm", doc: "Longest push; the planned length is the boundary-to-centroid distance, capped here (paper: 1-4 cm motions).", sets: None, range: None },
-            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule) or random.", sets: None, range: None },
+            OptionSpec { name: "direction", ty: Type::Symbol(Family::Direction), default: "away", doc: "How the direction is chosen: away (the paper's clearance rule), random, along, across, free, outward, untried, joint or angle.", sets: None, range: None },
             OptionSpec { name: "height", ty: Type::Length, default: "2cm", doc: "Height of the closed gripper above the table while pushing.", sets: None, range: None },
+            OptionSpec { name: "min", ty: Type::Length, default: "1.5cm", doc: "Shortest push: a unit closer to its centroid than this is still pushed this far (at most `max`); `min: 3cm, max: 3cm` pushes exactly 3 cm.", sets: None, range: None },
+            OptionSpec { name: "angle", ty: Type::Angle, default: "0deg", doc: "The table-frame direction of `direction: angle` (ignored otherwise).", sets: None, range: None },
         ],
-        doc: "push(unit, max: length, direction: direction, height: length): the test action of Sec. IV, a straight-line push of the closed gripper through a footprint boundary point toward the centroid.",
+        doc: "push(unit, max: length, direction: direction, height: length, min: length, angle: angle): the test action of Sec. IV, a straight-line push of the closed gripper into the unit; the paper's through a footprint boundary point toward the centroid. Every push is refused that would move the unit or the gripper out of the workspace.",
     },
     ActionSpec {
         name: "grasp",

@@ -51,6 +51,11 @@ pub struct UnitSnapshot {
     #[serde(default)]
     pub unmoved: u32,
     pub last_match: Option<f64>,
+    pub neck: Option<f64>,
+    pub step: Option<f64>,
+    #[serde(default)]
+    pub candidates: u32,
+    pub trend: Option<f64>,
 }
 
 /// The last action's result as plain data (defaults: the first cycle, nothing happened).
@@ -216,6 +221,10 @@ impl DecisionContext for ContextSnapshot {
             UnitAttr::GivenUp => Some(f64::from(u8::from(u.given_up))),
             UnitAttr::Unmoved => Some(f64::from(u.unmoved)),
             UnitAttr::LastMatch => Some(u.last_match.unwrap_or(0.0)),
+            UnitAttr::Neck => u.neck,
+            UnitAttr::Step => u.step,
+            UnitAttr::Candidates => Some(f64::from(u.candidates)),
+            UnitAttr::Trend => Some(u.trend.unwrap_or(1.0)),
         }
     }
 

@@ -124,6 +124,8 @@ impl Eval<'_, '_> {
                         max_length: opts[0].number(),
                         direction: direction(&opts[1]),
                         height: opts[2].number(),
+                        min_length: opts[3].number(),
+                        angle: opts[4].number(),
                     }),
                     ActionKind::Grasp => Action::Grasp(GraspAction {
                         unit,
@@ -379,7 +381,8 @@ fn check_options(kind: ActionKind, options: &[Expr], values: &[Value]) -> Result
         .find(|a| a.kind == kind)
         .expect("action spec");
     for ((option, expr), value) in spec.options.iter().zip(options).zip(values) {
-        if let Value::Number(v) = value {
+        // Any angle is a direction.
+        if let (Value::Number(v), false) = (value, option.ty == Type::Angle) {
             let bad = *v < 0.0 || (*v == 0.0 && option.name != "height");
             if bad {
                 return Err(RuntimeError::at(expr.span, |span| {
@@ -392,6 +395,24 @@ fn check_options(kind: ActionKind, options: &[Expr], values: &[Value]) -> Result
                 }));
             }
         }
+    }
+    // A push's range: `min` no longer than `max`.
+    if let (ActionKind::Push, [max, _, _, min, ..], [_, _, _, min_expr, ..]) =
+        (kind, values, options)
+        && min.number() > max.number()
+    {
+        return Err(RuntimeError::at(min_expr.span, |span| {
+            RuntimeErrorKind::BadOption {
+                action: spec.name.into(),
+                option: "min".into(),
+                value: format!(
+                    "{:.1} mm, longer than `max` ({:.1} mm)",
+                    min.number() * 1000.0,
+                    max.number() * 1000.0
+                ),
+                span,
+            }
+        }));
     }
     Ok(())
 }

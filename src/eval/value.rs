@@ -63,6 +63,10 @@ pub struct PushAction {
     pub direction: Direction,
     /// Gripper height above the table, metres.
     pub height: f64,
+    /// Shortest push, metres.
+    pub min_length: f64,
+    /// Table-frame angle of [`Direction::Angle`], radians.
+    pub angle: f64,
 }
 
 /// A grasp the strategy asked for; the grasp planner turns it into a motion.

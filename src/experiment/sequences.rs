@@ -438,6 +438,8 @@ mod stages {
             let action = PushAction {
                 unit: target,
                 max_length: self.max_push,
+                min_length: crate::planning::MIN_PUSH,
+                angle: 0.0,
                 direction: Direction::Away,
                 height: 0.02,
             };
@@ -449,7 +451,7 @@ mod stages {
                 &action,
                 &workspace,
                 seed,
-                0,
+                cycle::PushHistory::default(),
             )
             .map_err(|e| e.to_string())?;
             cycle::push(robot, &plan, &mut ()).map_err(|e| e.to_string())

@@ -6,8 +6,8 @@ use nalgebra::Point2;
 use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{DecisionContext, Value};
 use crate::perception::SceneState;
-use crate::planning::Footprint;
 use crate::planning::geometry::moments;
+use crate::planning::{Footprint, weakest_joint};
 use crate::vocab::UnitId;
 
 use super::geometry::footprint;
@@ -141,6 +141,10 @@ impl DecisionContext for LoopContext<'_> {
             UnitAttr::GivenUp => f64::from(u8::from(m.given_up)),
             UnitAttr::Unmoved => f64::from(m.unmoved),
             UnitAttr::LastMatch => m.last_match,
+            UnitAttr::Neck => weakest_joint(&footprint(u).points).map_or(0.0, |j| j.neck),
+            UnitAttr::Step => weakest_joint(&footprint(u).points).map_or(0.0, |j| j.step),
+            UnitAttr::Candidates => f64::from(m.candidates),
+            UnitAttr::Trend => m.trend(),
         })
     }
 

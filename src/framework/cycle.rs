@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use nalgebra::Point2;
+use nalgebra::{Point2, Vector2};
 
 use super::context::LoopContext;
 use super::geometry::{bounds, crop, footprint, heights, other_footprints, top_near};
@@ -19,7 +19,9 @@ use crate::perception::{
     EvaluateParams, Evidence, PerceptionError, Placement, PlacementParams, SceneState,
     SegmentParams, SpatialUnit, Target, Topology, View, evaluate, segment,
 };
-use crate::planning::{Footprint, GraspPlan, GraspPlanner, PlanError, PushPlan, PushPlanner};
+use crate::planning::{
+    Footprint, GraspPlan, GraspPlanner, PlanError, PushPlan, PushPlanner, Surroundings,
+};
 use crate::robot::{GraspReport, Robot, RobotError, Workspace};
 use crate::vocab::{PerceptionKind, UnitId};
 
@@ -153,9 +155,18 @@ pub fn decide(
     })
 }
 
-/// Plan a push of `target` away from the other units, inside `workspace`. `retry` counts the
-/// pushes in a row that left the target where it was: such a push is not repeated as it was
-/// (see [`PushPlanner::plan_retry`]).
+/// What a push plan needs of the target's memory.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PushHistory<'a> {
+    /// Pushes in a row that left the target where it was: such a push is not repeated as it
+    /// was (see [`PushPlanner::plan_retry`]).
+    pub retry: u32,
+    /// Unit directions of the pushes tried on it since it was chosen (`direction: untried`).
+    pub tried: &'a [Vector2<f64>],
+}
+
+/// Plan a push of `target` among the other units, inside `workspace`, by the action's
+/// direction policy (see [`PushPlanner::plan_around`]).
 pub fn plan_push(
     planner: &PushPlanner,
     scene: &SceneState,
@@ -163,22 +174,41 @@ pub fn plan_push(
     push: &PushAction,
     workspace: &Workspace,
     seed: u64,
-    retry: u32,
+    history: PushHistory,
 ) -> Result<PushPlan, PlanError> {
     let unit = scene
         .unit(target)
         .expect("the strategy chose a unit of the scene");
     let others = other_footprints(scene, target);
     let others: Vec<&Footprint> = others.iter().collect();
-    planner.plan_retry(
+    let around = Surroundings {
+        others: &others,
+        workspace: &bounds(workspace),
+        pile_centre: pile_centre(scene),
+        tried: history.tried,
+    };
+    planner.plan_around(
         &footprint(unit),
         heights(unit),
-        &others,
-        &bounds(workspace),
+        &around,
         push,
         seed,
-        retry,
+        history.retry,
     )
+}
+
+/// The centre of everything on the table: the units' centroids weighted by footprint area.
+fn pile_centre(scene: &SceneState) -> Point2<f64> {
+    let (mut sum, mut area) = (Vector2::zeros(), 0.0);
+    for u in &scene.units {
+        sum += Vector2::new(u.centroid.x, u.centroid.y) * u.footprint_area;
+        area += u.footprint_area;
+    }
+    if area > 0.0 {
+        Point2::from(sum / area)
+    } else {
+        Point2::origin()
+    }
 }
 
 /// Plan a grasp of `unit`. The fingers go down to half the height of what lies under the

@@ -307,9 +307,13 @@ impl Run<'_, '_> {
             Action::Push(push) => {
                 let seed = o.seed ^ (u64::from(cycle) << 32);
                 let workspace = robot.workspace();
-                let retry = self.state.memory.get(target).unmoved;
+                let memory = self.state.memory.get(target);
+                let history = cycle::PushHistory {
+                    retry: memory.unmoved,
+                    tried: &memory.directions,
+                };
                 let plan = match cycle::plan_push(
-                    &o.push, &now.scene, target, &push, &workspace, seed, retry,
+                    &o.push, &now.scene, target, &push, &workspace, seed, history,
                 ) {
                     Ok(plan) => plan,
                     Err(e @ PlanError::NoFeasiblePush { .. }) => {
@@ -343,6 +347,7 @@ impl Run<'_, '_> {
                     },
                 )?;
                 observer.decided(cycle, now, target, &planned);
+                self.state.memory.of(target).directions.push(plan.direction);
                 cycle::push(robot, &plan, observer)?;
                 self.state.push_made();
                 let after = self.observe(robot, observer)?;

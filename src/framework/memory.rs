@@ -10,6 +10,8 @@
 
 use std::collections::BTreeMap;
 
+use nalgebra::Vector2;
+
 use crate::perception::{Accumulated, SceneState};
 use crate::vocab::UnitId;
 
@@ -32,6 +34,19 @@ pub struct UnitMemory {
     pub unmoved: u32,
     /// The match fraction of its last push with evidence (0 without).
     pub last_match: f64,
+    /// Unit directions of its pushes since it was last chosen, in order.
+    pub directions: Vec<Vector2<f64>>,
+    /// Single-push likelihood ratios of its pushes with evidence since it was last chosen.
+    pub ratios: Vec<f64>,
+    /// Candidate transforms its last push found.
+    pub candidates: u32,
+}
+
+impl UnitMemory {
+    /// The product of the last two single-push ratios (1 without).
+    pub fn trend(&self) -> f64 {
+        self.ratios.iter().rev().take(2).product()
+    }
 }
 
 impl UnitMemory {

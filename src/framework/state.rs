@@ -127,7 +127,9 @@ impl LoopState {
                 m.pushes_since_grasp += 1;
                 if let Some((_, r)) = assessed {
                     m.ratio.push(r);
+                    m.ratios.push(r);
                 }
+                m.candidates = evidence.candidates.len() as u32;
                 // A push that moved the target less than perception can measure (the small
                 // motion class) told as little as one that left it where it was: neither is
                 // repeated as it was.

@@ -1,13 +1,19 @@
 //! Planning (Sec. IV): turning a strategy's push or grasp into a motion, from the
 //! footprints of the spatial units on the table plane.
 
+mod aim;
 pub mod geometry;
 mod grasp;
+mod joint;
+#[cfg(test)]
+mod modes_tests;
 mod push;
 
+pub use aim::{Line, principal_axes};
 pub use geometry::{Bounds, Footprint};
 pub use grasp::{GraspPlan, GraspPlanner};
-pub use push::{Heights, PushPlan, PushPlanner};
+pub use joint::{Joint, weakest_joint};
+pub use push::{Heights, MIN_PUSH, PushPlan, PushPlanner, Surroundings};
 
 /// Why no motion could be planned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]

@@ -5,6 +5,7 @@
 use nalgebra::{Point2, Vector2};
 
 use super::PlanError;
+use super::aim;
 use super::geometry::{Bounds, Footprint, ray_polygon};
 use crate::eval::{Direction, PushAction};
 
@@ -21,8 +22,6 @@ pub struct PushPlanner {
     /// Room the closed fingertips need behind the contact to come down beside the target,
     /// metres: their depth plus a few millimetres.
     pub gripper_clearance: f64,
-    /// Shortest motion worth observing, metres (small units are pushed this far).
-    pub min_length: f64,
     /// Margin to the workspace edge for the gripper path and the moved centroid, metres.
     pub margin: f64,
     /// Lowest fingertip height while pushing, metres.
@@ -36,14 +35,16 @@ impl Default for PushPlanner {
             approach: 0.01,
             finger_depth: 0.022,
             gripper_clearance: 0.025,
-            // Above the matcher's 1 cm background tolerance (`MatchParams::depth_tolerance`):
-            // a shorter motion is hard to tell from no motion.
-            min_length: 0.015,
             margin: 0.01,
             min_height: 0.005,
         }
     }
 }
+
+/// The default shortest push (`push`'s `min` option), metres: above the matcher's 1 cm
+/// background tolerance (`MatchParams::depth_tolerance`), since a shorter motion is hard to
+/// tell from no motion.
+pub const MIN_PUSH: f64 = 0.015;
 
 /// Width of the two closed fingertips across the push, metres (two 1 cm pads).
 const FINGERTIPS_WIDTH: f64 = 0.02;
@@ -114,6 +115,32 @@ struct Candidate {
     room: f64,
 }
 
+/// What the planner knows of the table around the target.
+#[derive(Debug, Clone, Copy)]
+pub struct Surroundings<'a> {
+    /// The other units' footprints.
+    pub others: &'a [&'a Footprint],
+    /// The workspace on the table.
+    pub workspace: &'a Bounds,
+    /// The centre of everything on the table (`outward`).
+    pub pile_centre: Point2<f64>,
+    /// Unit directions of the pushes tried on the target since it was chosen (`untried`).
+    pub tried: &'a [Vector2<f64>],
+}
+
+/// The candidate ranked `retry`-th (modulo their number) by `key`, highest first; among
+/// equal keys the later contact first (the paper's `max_by` takes the last of equals), then
+/// the higher clearance score.
+fn ranked<'c>(
+    free: &[&'c Candidate],
+    retry: u32,
+    key: impl Fn(&Candidate) -> f64,
+) -> &'c Candidate {
+    let mut order: Vec<&Candidate> = free.iter().rev().copied().collect();
+    order.sort_by(|a, b| key(b).total_cmp(&key(a)).then(b.score.total_cmp(&a.score)));
+    order[retry as usize % order.len()]
+}
+
 impl PushPlanner {
     /// Plans `action` on `target` (its footprint and the heights of its points) among the
     /// `others`, inside `workspace`. `seed` drives the `random` direction policy.
@@ -160,67 +187,55 @@ impl PushPlanner {
         seed: u64,
         retry: u32,
     ) -> Result<PushPlan, PlanError> {
+        let around = Surroundings {
+            others,
+            workspace,
+            pile_centre: target.centroid,
+            tried: &[],
+        };
+        self.plan_around(target, heights, &around, action, seed, retry)
+    }
+
+    /// [`plan_retry`](Self::plan_retry) with everything the direction policies read: the
+    /// pile's centre (`outward`) and the directions already tried (`untried`).
+    ///
+    /// The paper's policy and `random`, `free` and `untried` rank the contacts through the
+    /// footprint's boundary toward its centroid. `along`, `across`, `angle`, `outward` and
+    /// `joint` name lines (see [`aim::lines`]); when none of them has room for the
+    /// fingertips and stays in the workspace, the contact nearest in direction to the first
+    /// line is taken instead. Every push keeps the target, its path and the fingertips'
+    /// start inside the workspace.
+    pub fn plan_around(
+        &self,
+        target: &Footprint,
+        heights: Heights,
+        around: &Surroundings,
+        action: &PushAction,
+        seed: u64,
+        retry: u32,
+    ) -> Result<PushPlan, PlanError> {
         if target.polygon.len() < 3 {
             return Err(PlanError::DegenerateFootprint {
                 points: target.polygon.len(),
             });
         }
         let height = self.height(heights, action.height);
-        let mut candidates = Vec::new();
-        for contact in target.boundary_samples(self.samples) {
-            let to_centroid = target.centroid - contact;
-            let distance = to_centroid.norm();
-            if distance < 1e-6 {
-                continue;
-            }
-            let direction = to_centroid / distance;
-            // The footprint is a convex hull: the fingertips meet the target where its first
-            // points at or above their height lie on their path, which may be inside the hull
-            // (a push into a concavity of a heap meets nothing at the hull).
-            let Some(reach) = self.first_hit(target, contact, direction, distance, height) else {
-                continue;
-            };
-            let contact = contact + direction * reach;
-            let distance = distance - reach;
-            // Small units still get a push worth observing; a retry pushes further.
-            let extra = RETRY_STEP * f64::from(retry);
-            let longest = (action.max_length + extra).min(2.0 * action.max_length);
-            let motion = (distance + extra)
-                .min(longest)
-                .max(self.min_length.min(longest));
-            let forward = self.clearance(target, others, workspace, direction);
-            let backward = self.clearance(target, others, workspace, -direction);
-            // The fingertips come down behind the contact, leaving the approach gap where
-            // there is room for it and the fingertips' clearance.
-            let room = ray_to_others(contact, -direction, others, workspace);
-            let gap = self.approach.min(room - self.gripper_clearance).max(0.0);
-            let start = contact - direction * (gap + 0.5 * self.finger_depth);
-            let moved = target.centroid + direction * motion;
-            let inside = workspace.contains(start, self.margin)
-                && workspace.contains(moved, self.margin)
-                && workspace.contains(contact + direction * motion, self.margin);
-            if !inside {
-                continue;
-            }
-            // Large forward clearance, small backward clearance: away from the neighbours.
-            // Clearances beyond 10 cm count the same: the push is free either way.
-            let score = forward.min(0.1) - backward.min(0.1);
-            candidates.push(Candidate {
-                plan: PushPlan {
-                    start,
-                    contact,
-                    direction,
-                    length: gap + motion,
-                    motion,
+        let extra = RETRY_STEP * f64::from(retry);
+        let candidates: Vec<Candidate> = target
+            .boundary_samples(self.samples)
+            .into_iter()
+            .filter_map(|contact| {
+                self.candidate(
+                    target,
+                    around,
+                    action,
                     height,
-                    forward_clearance: forward,
-                    backward_clearance: backward,
-                    boxed_in: false,
-                },
-                score,
-                room,
-            });
-        }
+                    extra,
+                    contact,
+                    target.centroid,
+                )
+            })
+            .collect();
         let free: Vec<&Candidate> = candidates
             .iter()
             .filter(|c| c.room >= self.gripper_clearance)
@@ -238,22 +253,106 @@ impl PushPlanner {
                 ..chosen.plan
             });
         }
-        let chosen = match action.direction {
-            Direction::Away if retry == 0 => free
+        let lines = aim::lines(target, action, around.pile_centre);
+        if let Some(first) = lines.first() {
+            let on_lines: Vec<Candidate> = lines
                 .iter()
-                .max_by(|a, b| a.score.total_cmp(&b.score))
-                .expect("candidates"),
-            Direction::Away => {
-                // Each retry the next best contact (the last of equals first, as above).
-                let mut ranked: Vec<&&Candidate> = free.iter().rev().collect();
-                ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
-                ranked[retry as usize % ranked.len()]
+                .filter_map(|l| {
+                    let back = ray_polygon(l.through, -l.direction, target)?;
+                    let entry = l.through - l.direction * back;
+                    self.candidate(target, around, action, height, extra, entry, l.through)
+                })
+                .filter(|c| c.room >= self.gripper_clearance)
+                .collect();
+            let refs: Vec<&Candidate> = on_lines.iter().collect();
+            if !refs.is_empty() {
+                return Ok(ranked(&refs, retry, |c| c.score).plan);
             }
+            // No line is free: the contact closest in direction to the first.
+            let d = first.direction;
+            return Ok(ranked(&free, retry, |c| c.plan.direction.dot(&d)).plan);
+        }
+        let chosen = match action.direction {
             Direction::Random => {
-                &free[(splitmix(seed ^ u64::from(retry)) % free.len() as u64) as usize]
+                free[(splitmix(seed ^ u64::from(retry)) % free.len() as u64) as usize]
             }
+            Direction::Free => ranked(&free, retry, |c| c.plan.forward_clearance),
+            Direction::Untried if !around.tried.is_empty() => ranked(&free, retry, |c| {
+                around
+                    .tried
+                    .iter()
+                    .map(|t| c.plan.direction.dot(t).clamp(-1.0, 1.0).acos())
+                    .fold(f64::INFINITY, f64::min)
+            }),
+            // The paper's: large forward, small backward clearance; each retry the next best.
+            _ => ranked(&free, retry, |c| c.score),
         };
         Ok(chosen.plan)
+    }
+
+    /// The push from the hull point `contact` toward `aim`, if its path meets the target and
+    /// it stays in the workspace.
+    #[allow(clippy::too_many_arguments)]
+    fn candidate(
+        &self,
+        target: &Footprint,
+        around: &Surroundings,
+        action: &PushAction,
+        height: f64,
+        extra: f64,
+        contact: Point2<f64>,
+        aim: Point2<f64>,
+    ) -> Option<Candidate> {
+        let to_aim = aim - contact;
+        let distance = to_aim.norm();
+        if distance < 1e-6 {
+            return None;
+        }
+        let direction = to_aim / distance;
+        // The footprint is a convex hull: the fingertips meet the target where its first
+        // points at or above their height lie on their path, which may be inside the hull
+        // (a push into a concavity of a heap meets nothing at the hull).
+        let reach = self.first_hit(target, contact, direction, distance, height)?;
+        let contact = contact + direction * reach;
+        let distance = distance - reach;
+        // Small units still get a push worth observing; a retry pushes further.
+        let longest = (action.max_length + extra).min(2.0 * action.max_length);
+        let motion = (distance + extra)
+            .min(longest)
+            .max(action.min_length.min(longest));
+        let (others, workspace) = (around.others, around.workspace);
+        let forward = self.clearance(target, others, workspace, direction);
+        let backward = self.clearance(target, others, workspace, -direction);
+        // The fingertips come down behind the contact, leaving the approach gap where
+        // there is room for it and the fingertips' clearance.
+        let room = ray_to_others(contact, -direction, others, workspace);
+        let gap = self.approach.min(room - self.gripper_clearance).max(0.0);
+        let start = contact - direction * (gap + 0.5 * self.finger_depth);
+        let moved = target.centroid + direction * motion;
+        let inside = workspace.contains(start, self.margin)
+            && workspace.contains(moved, self.margin)
+            && workspace.contains(contact + direction * motion, self.margin);
+        if !inside {
+            return None;
+        }
+        // Large forward clearance, small backward clearance: away from the neighbours.
+        // Clearances beyond 10 cm count the same: the push is free either way.
+        let score = forward.min(0.1) - backward.min(0.1);
+        Some(Candidate {
+            plan: PushPlan {
+                start,
+                contact,
+                direction,
+                length: gap + motion,
+                motion,
+                height,
+                forward_clearance: forward,
+                backward_clearance: backward,
+                boxed_in: false,
+            },
+            score,
+            room,
+        })
     }
 
     /// How far along `direction` from the hull point `contact` the fingertips at `height`
@@ -350,6 +449,8 @@ mod tests {
             max_length: 0.04,
             direction,
             height: 0.02,
+            min_length: MIN_PUSH,
+            angle: 0.0,
         }
     }
 

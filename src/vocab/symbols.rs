@@ -109,6 +109,21 @@ symbols! {
         Away = "away",
         /// Through a seeded random footprint boundary point toward the centroid.
         Random = "random",
+        /// Along the footprint's principal (long) axis, through the centroid.
+        Along = "along",
+        /// Across the principal axis (along the short one), through the centroid.
+        Across = "across",
+        /// Toward the most free space ahead (the largest forward clearance).
+        Free = "free",
+        /// Away from the centre of everything on the table.
+        Outward = "outward",
+        /// The contact whose direction is farthest from those already tried on the unit.
+        Untried = "untried",
+        /// Along the unit's weakest joint (a neck or a height step, where two touching
+        /// items meet), through the middle of its smaller side: the sides shear apart.
+        Joint = "joint",
+        /// At the table-frame angle given by the push's `angle` option.
+        Angle = "angle",
     }
 }
 
