@@ -74,7 +74,123 @@ fn traces_of_the_shipped_strategies() {
             .trim_start_matches("strategies/")
             .trim_end_matches(".pile");
         insta::assert_snapshot!(format!("trace_{name}"), text(&events));
+        replay_reproduces(file, &events);
+        if name == "adaptive" {
+            // The explanations of the first cycles, one line per clause and per part.
+            let early: String = events
+                .iter()
+                .take_while(|e| !matches!(e, Event::Observe { cycle: 7, .. }))
+                .map(trace::render_explained)
+                .collect();
+            insta::assert_snapshot!("trace_adaptive_explained", early);
+        }
     }
+}
+
+/// The trace as JSON lines, read back and every decision made again by the recorded strategy
+/// on the recorded context: the same decisions with the same explanations.
+fn replay_reproduces(file: &str, events: &[Event]) {
+    let jsonl: String = events
+        .iter()
+        .map(|e| serde_json::to_string(e).unwrap() + "\n")
+        .collect();
+    let back: Vec<Event> = jsonl
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(back, events, "{file}: the JSON lines read back");
+    let recorded = pile::framework::replay::Recorded::read(&jsonl).unwrap();
+    let cycles = events
+        .iter()
+        .filter(|e| matches!(e, Event::Decide { .. }))
+        .count();
+    assert!(cycles > 0 && recorded.decisions.len() == cycles, "{file}");
+    let programs: Vec<_> = recorded
+        .strategies
+        .iter()
+        .map(|s| s.program().unwrap())
+        .collect();
+    let interps: Vec<Interpreter> = recorded
+        .strategies
+        .iter()
+        .zip(&programs)
+        .map(|(s, p)| {
+            let interp = Interpreter::new(p, &s.strategy).unwrap();
+            let params = s.param_values(interp.strategy()).unwrap();
+            interp.with_params(params)
+        })
+        .collect();
+    for r in pile::framework::replay::replay(&recorded, &interps) {
+        let (decision, why) = r.new.as_ref().unwrap();
+        assert_eq!(
+            decision, &r.recorded.decision,
+            "{file} cycle {}",
+            r.recorded.cycle
+        );
+        assert_eq!(
+            why, &r.recorded.explanation,
+            "{file} cycle {}",
+            r.recorded.cycle
+        );
+        assert!(!r.differs());
+    }
+}
+
+#[test]
+fn replay_prints_only_the_decisions_another_strategy_makes_differently() {
+    let dir = std::env::temp_dir().join(format!("pile-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace_file = dir.join("trace.jsonl");
+    let trace_path = trace_file.to_str().unwrap();
+    let run = common::pile(&[
+        "run",
+        "strategies/adaptive.pile",
+        "--scene",
+        "scenes/demo.toml",
+        "--downscale",
+        "4",
+        "--max-cycles",
+        "5",
+        "--quiet",
+        "--trace",
+        trace_path,
+    ]);
+    common::ok(&run);
+    // Its own strategy decides every cycle as recorded: nothing printed.
+    let same = common::pile(&["replay", trace_path]);
+    assert_eq!(common::ok(&same), "");
+    assert!(
+        String::from_utf8_lossy(&same.stderr).contains("0 of 5 decisions differ"),
+        "{same:?}"
+    );
+    // Grasping only: the first cycle grasps where adaptive pushed, and says why.
+    let other = common::pile(&["replay", trace_path, "strategies/grasp_only.pile"]);
+    let text = common::ok(&other);
+    assert!(text.starts_with("cycle 1: push unit"), "{text}");
+    assert!(text.contains("-> grasp unit"), "{text}");
+    assert!(text.contains("confident when: true (was false)"), "{text}");
+    // A param makes the adaptive strategy confident sooner: only those cycles are listed.
+    let lower = common::pile(&[
+        "replay",
+        trace_path,
+        "--set",
+        "min_pushes=0",
+        "--set",
+        "ratio=0",
+    ]);
+    let text = common::ok(&lower);
+    assert!(text.contains("target.ratio > ratio: true"), "{text}");
+    assert!(
+        text.contains("cycle 2:") && !text.contains("cycle 1:"),
+        "{text}"
+    );
+    // A trace of another format is refused by name.
+    let old = dir.join("old.jsonl");
+    std::fs::write(&old, "{\"event\":\"start\",\"format\":2}\n").unwrap();
+    let refused = common::pile(&["replay", old.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("old.jsonl: line 1: trace format 2"), "{err}");
 }
 
 #[test]

@@ -21,6 +21,10 @@ pub struct Args {
     /// Override a param: `--set ratio=4.0`.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// Explain the decision: each clause and each part of its condition with its value,
+    /// and what `select` compared (after the decision's JSON line).
+    #[arg(long)]
+    explain: bool,
     /// Most expression steps per clause.
     #[arg(long, default_value_t = Limits::default().steps)]
     max_steps: u64,
@@ -44,9 +48,19 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         eprintln!("error: {}: {e}", args.context.display());
         ExitCode::from(USAGE)
     })?;
-    match interp.decide(&ctx) {
-        Ok(decision) => {
+    let decided = if args.explain {
+        interp.decide_explained(&ctx)
+    } else {
+        interp.decide(&ctx).map(|d| (d, Default::default()))
+    };
+    match decided {
+        Ok((decision, explanation)) => {
             println!("{}", serde_json::to_string(&decision).expect("json"));
+            if args.explain {
+                for line in explanation.lines("") {
+                    println!("{line}");
+                }
+            }
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {

@@ -19,9 +19,11 @@ mod output;
 mod perceive;
 mod record;
 mod render;
+mod replay;
 mod run;
 mod serve_sim;
 mod train;
+mod watch;
 
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
 #[derive(Parser)]
@@ -56,6 +58,9 @@ enum Command {
     Eval(eval::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
+    /// Decide every cycle of a trace again (its strategy, or another): the decisions that
+    /// differ, and why.
+    Replay(replay::Args),
     /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
     /// real clouds.
     Bench(bench::Args),
@@ -75,6 +80,7 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Replay(a) => replay::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use pile::experiment::Scoring;
-use pile::framework::trace::render as render_event;
+use pile::framework::trace::{render as render_event, render_explained};
 use pile::framework::{
     DEFAULT_MAX_CYCLES, EpisodeOptions, Event, JsonLines, Observer, Observers, Perceived, Planned,
-    Timings, run_episode,
+    StrategySource, Timings, run_episode_watched,
 };
 use pile::robot::Robot;
 use pile::robot::ros2::{Ros2Config, Ros2Robot};
@@ -59,6 +59,14 @@ pub struct Args {
     /// Write a picture of every decision and of the final scene here.
     #[arg(long)]
     pub images: Option<PathBuf>,
+    /// Explain every decision in the readable trace: each clause and each part of its
+    /// condition with its value, and what `select` compared.
+    #[arg(long, conflicts_with = "quiet")]
+    pub explain: bool,
+    /// Read the strategy file again before every decision: a version that checks clean is
+    /// used from then on (a `reload` event), one that does not is reported and ignored.
+    #[arg(long)]
+    pub watch: bool,
     /// A progress bar instead of the readable trace.
     #[arg(long)]
     pub quiet: bool,
@@ -148,6 +156,7 @@ fn backend(args: &Args) -> Result<(Backend, u64, String), ExitCode> {
 /// Prints the readable trace, or a progress bar with `--quiet`, and keeps the JSON lines.
 struct Console {
     text: bool,
+    explain: bool,
     to_stderr: bool,
     bar: Option<indicatif::ProgressBar>,
     jsonl: Option<JsonLines<pile::output::AtomicFile>>,
@@ -164,7 +173,11 @@ impl Observer for Console {
             self.error = Some(message.trim_end().to_string());
         }
         if self.text {
-            let line = render_event(event);
+            let line = if self.explain {
+                render_explained(event)
+            } else {
+                render_event(event)
+            };
             if self.to_stderr {
                 eprint!("{line}");
             } else {
@@ -257,6 +270,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     });
     let mut console = Console {
         text: !args.quiet,
+        explain: args.explain,
         to_stderr: args.json,
         bar,
         jsonl,
@@ -286,7 +300,18 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     if let Some(r) = &mut recording {
         observers = observers.with(r);
     }
-    let result = run_episode(&interp, backend.robot(), &options, &name, &mut observers)
+    let mut watch = args.watch.then(|| super::watch::FileWatch {
+        path: args.file.clone(),
+        strategy: interp.strategy().name.clone(),
+        set: args.set.clone(),
+        seen: StrategySource::of(&interp).hash,
+    });
+    let reloader: &mut dyn pile::framework::Reloader = match &mut watch {
+        Some(w) => w,
+        None => &mut (),
+    };
+    let robot = backend.robot();
+    let result = run_episode_watched(&interp, robot, &options, &name, &mut observers, reloader)
         .map_err(|e| fail(&format!("writing the trace: {e}")))?;
     drop(observers);
     if let Some(jsonl) = console.jsonl.take() {

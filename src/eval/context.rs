@@ -39,18 +39,52 @@ pub struct UnitSnapshot {
     pub x: Option<f64>,
     pub y: Option<f64>,
     pub points: Option<u32>,
+    /// Infinite when the unit is alone: written `"inf"` (JSON has no infinity).
+    #[serde(default, with = "infinite")]
     pub clearance: Option<f64>,
     #[serde(default)]
     pub pushes: u32,
     #[serde(default)]
     pub grasps: u32,
     pub pushes_since_grasp: Option<u32>,
+    #[serde(default, with = "infinite")]
     pub ratio: Option<f64>,
     #[serde(default)]
     pub given_up: bool,
     #[serde(default)]
     pub unmoved: u32,
     pub last_match: Option<f64>,
+}
+
+/// Optional numbers that may be infinite, as JSON: a number, or `"inf"` / `"-inf"`.
+mod infinite {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Written {
+        Number(f64),
+        Name(String),
+    }
+
+    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(x) if x.is_infinite() => s.serialize_str(if *x > 0.0 { "inf" } else { "-inf" }),
+            v => v.serialize(s),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        match Option::<Written>::deserialize(d)? {
+            None => Ok(None),
+            Some(Written::Number(x)) => Ok(Some(x)),
+            Some(Written::Name(n)) if n == "inf" => Ok(Some(f64::INFINITY)),
+            Some(Written::Name(n)) if n == "-inf" => Ok(Some(f64::NEG_INFINITY)),
+            Some(Written::Name(n)) => Err(serde::de::Error::custom(format!(
+                "expected a number or \"inf\", found \"{n}\""
+            ))),
+        }
+    }
 }
 
 /// The last action's result as plain data (defaults: the first cycle, nothing happened).

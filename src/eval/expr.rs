@@ -6,6 +6,7 @@ use std::rc::Rc;
 
 use super::context::DecisionContext;
 use super::error::{RuntimeError, RuntimeErrorKind};
+use super::explain::{Candidate, CandidateLog};
 use super::interp::Interpreter;
 use super::value::{Action, Direction, GraspAction, PushAction, UnitId, Value};
 use crate::builtins::{ActionKind, Attr, FunctionKind, LastAttr, Symbol};
@@ -23,6 +24,8 @@ pub(super) struct Eval<'a, 'p> {
     /// How deep `expr` is nested now; the checker keeps checked programs within
     /// [`MAX_EVAL_DEPTH`], and this guard keeps any other program there too.
     pub(super) depth: Cell<usize>,
+    /// When explaining `select`: what the last `min_by` / `max_by` to finish compared.
+    pub(super) candidates: Option<&'a CandidateLog>,
 }
 
 impl Eval<'_, '_> {
@@ -32,7 +35,7 @@ impl Eval<'_, '_> {
         self.expr(&body.expr, &mut frame)
     }
 
-    fn expr(&self, e: &Expr, frame: &mut Vec<Value>) -> Result<Value> {
+    pub(super) fn expr(&self, e: &Expr, frame: &mut Vec<Value>) -> Result<Value> {
         let depth = self.depth.get();
         if depth >= MAX_EVAL_DEPTH {
             return Err(RuntimeError::at(e.span, |span| {
@@ -49,7 +52,7 @@ impl Eval<'_, '_> {
     }
 
     /// Counts `n` more steps against the limit.
-    fn charge(&self, n: u64, e: &Expr) -> Result<()> {
+    pub(super) fn charge(&self, n: u64, e: &Expr) -> Result<()> {
         let steps = self.steps.get().saturating_add(n);
         self.steps.set(steps);
         let limit = self.interp.limits.steps;
@@ -265,9 +268,13 @@ impl Eval<'_, '_> {
                 let units = self.expr(&args[0], frame)?.units();
                 let (slot, key) = lambda(1);
                 let mut best: Option<(f64, UnitId)> = None;
+                let mut compared = Vec::new();
                 for &u in units.iter() {
                     frame[slot] = Value::Unit(u);
                     let k = self.expr(key, frame)?.number();
+                    if self.candidates.is_some() {
+                        compared.push(Candidate { unit: u, key: k });
+                    }
                     let better = match best {
                         None => true,
                         Some((b, _)) if kind == FunctionKind::MinBy => k < b,
@@ -276,6 +283,9 @@ impl Eval<'_, '_> {
                     if better {
                         best = Some((k, u));
                     }
+                }
+                if let Some(log) = self.candidates {
+                    *log.borrow_mut() = Some(compared);
                 }
                 let name = if kind == FunctionKind::MinBy {
                     "min_by"
@@ -340,7 +350,7 @@ fn finite(v: f64, e: &Expr) -> Result<Value> {
     Ok(Value::Number(v))
 }
 
-fn compare(op: Compare, a: &Value, b: &Value) -> bool {
+pub(super) fn compare(op: Compare, a: &Value, b: &Value) -> bool {
     if let (Value::Number(x), Value::Number(y)) = (a, b) {
         return match op {
             Compare::Eq => x == y,

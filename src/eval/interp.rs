@@ -3,10 +3,11 @@
 //! Pure and bounded: it reads the context, never changes anything, and counts every step
 //! against a limit. Names were resolved by the checker; here there are only ids and slots.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use super::context::DecisionContext;
 use super::error::{RuntimeError, RuntimeErrorKind};
+use super::explain::{ClauseKind, ClauseRecord, Explanation, Shown};
 use super::expr::Eval;
 use super::value::{Action, Decision, UnitId, Value};
 use crate::check::Program;
@@ -44,6 +45,7 @@ type Result<T> = std::result::Result<T, RuntimeError>;
 /// let Decision::Act { target, .. } = interp.decide(&ctx).unwrap() else { panic!() };
 /// assert_eq!(target.0, 2);
 /// ```
+#[derive(Clone)]
 pub struct Interpreter<'p> {
     pub(super) program: &'p Program,
     pub(super) strategy: &'p Strategy,
@@ -78,6 +80,11 @@ impl<'p> Interpreter<'p> {
     pub fn with_limits(mut self, limits: Limits) -> Self {
         self.limits = limits;
         self
+    }
+
+    /// The limits of every evaluation.
+    pub fn limits(&self) -> Limits {
+        self.limits
     }
 
     /// The program the strategy belongs to.
@@ -121,17 +128,29 @@ impl<'p> Interpreter<'p> {
     /// (ContinueTestingLastTarget or HighestUtilityTarget), then SelectAction
     /// (ConfidentOfSingulation: CompleteAction or TestAction).
     pub fn decide(&self, ctx: &dyn DecisionContext) -> Result<Decision> {
-        if !self.incomplete(ctx)? {
+        self.decide_logged(ctx, &mut None)
+    }
+
+    /// The same decision with its [`Explanation`]: every clause evaluated, the parts of each
+    /// condition and what `select` compared.
+    pub fn decide_explained(&self, ctx: &dyn DecisionContext) -> Result<(Decision, Explanation)> {
+        let mut log = Some(Explanation::default());
+        let decision = self.decide_logged(ctx, &mut log)?;
+        Ok((decision, log.unwrap_or_default()))
+    }
+
+    fn decide_logged(&self, ctx: &dyn DecisionContext, log: &mut Log) -> Result<Decision> {
+        if !self.incomplete_logged(ctx, log)? {
             return Ok(Decision::Done);
         }
         let units = ctx.units();
         let last = ctx.last_target().filter(|t| units.contains(t));
         let (target, kept) = match last {
-            Some(t) if self.keep_target(ctx, t)? => (t, true),
-            _ => (self.select(ctx)?, false),
+            Some(t) if self.keep_logged(ctx, t, log)? => (t, true),
+            _ => (self.select_logged(ctx, log)?, false),
         };
-        let confident = self.confident(ctx, target)?;
-        let action = self.action(ctx, target, confident)?;
+        let confident = self.confident_logged(ctx, target, log)?;
+        let action = self.action_logged(ctx, target, confident, log)?;
         Ok(Decision::Act {
             target,
             kept,
@@ -142,23 +161,44 @@ impl<'p> Interpreter<'p> {
 
     /// TaskIncomplete.
     pub fn incomplete(&self, ctx: &dyn DecisionContext) -> Result<bool> {
+        self.incomplete_logged(ctx, &mut None)
+    }
+
+    fn incomplete_logged(&self, ctx: &dyn DecisionContext, log: &mut Log) -> Result<bool> {
         let clause = &self.strategy.incomplete;
-        let value = self.clause(ctx, None, clause)?.bool();
+        let kind = if clause.negate {
+            ClauseKind::Done
+        } else {
+            ClauseKind::Incomplete
+        };
+        let value = self.clause(ctx, None, clause, kind, log)?.bool();
         Ok(value != clause.negate)
     }
 
     /// ContinueTestingLastTarget, with `target` = the last target. `false` without a clause.
     pub fn keep_target(&self, ctx: &dyn DecisionContext, last_target: UnitId) -> Result<bool> {
+        self.keep_logged(ctx, last_target, &mut None)
+    }
+
+    fn keep_logged(&self, ctx: &dyn DecisionContext, last: UnitId, log: &mut Log) -> Result<bool> {
         match &self.strategy.keep {
-            Some(clause) => Ok(self.clause(ctx, Some(last_target), clause)?.bool()),
+            Some(clause) => Ok(self
+                .clause(ctx, Some(last), clause, ClauseKind::Keep, log)?
+                .bool()),
             None => Ok(false),
         }
     }
 
     /// HighestUtilityTarget.
     pub fn select(&self, ctx: &dyn DecisionContext) -> Result<UnitId> {
+        self.select_logged(ctx, &mut None)
+    }
+
+    fn select_logged(&self, ctx: &dyn DecisionContext, log: &mut Log) -> Result<UnitId> {
         let clause = &self.strategy.select;
-        let unit = self.clause(ctx, None, clause)?.unit();
+        let unit = self
+            .clause(ctx, None, clause, ClauseKind::Select, log)?
+            .unit();
         if !ctx.units().contains(&unit) {
             return Err(RuntimeError::at(clause.body.expr.span, |span| {
                 RuntimeErrorKind::UnknownUnit { unit: unit.0, span }
@@ -169,8 +209,18 @@ impl<'p> Interpreter<'p> {
 
     /// ConfidentOfSingulation for `target`.
     pub fn confident(&self, ctx: &dyn DecisionContext, target: UnitId) -> Result<bool> {
+        self.confident_logged(ctx, target, &mut None)
+    }
+
+    fn confident_logged(
+        &self,
+        ctx: &dyn DecisionContext,
+        target: UnitId,
+        log: &mut Log,
+    ) -> Result<bool> {
+        let clause = &self.strategy.confident;
         Ok(self
-            .clause(ctx, Some(target), &self.strategy.confident)?
+            .clause(ctx, Some(target), clause, ClauseKind::Confident, log)?
             .bool())
     }
 
@@ -181,29 +231,69 @@ impl<'p> Interpreter<'p> {
         target: UnitId,
         confident: bool,
     ) -> Result<Action> {
-        let clause = match (&self.strategy.test, confident) {
-            (_, true) | (None, false) => &self.strategy.complete,
-            (Some(test), false) => test,
+        self.action_logged(ctx, target, confident, &mut None)
+    }
+
+    fn action_logged(
+        &self,
+        ctx: &dyn DecisionContext,
+        target: UnitId,
+        confident: bool,
+        log: &mut Log,
+    ) -> Result<Action> {
+        let (clause, kind) = match (&self.strategy.test, confident) {
+            (_, true) | (None, false) => (&self.strategy.complete, ClauseKind::Complete),
+            (Some(test), false) => (test, ClauseKind::Test),
         };
-        match self.clause(ctx, Some(target), clause)? {
+        match self.clause(ctx, Some(target), clause, kind, log)? {
             Value::Action(action) => Ok(action),
             other => unreachable!("checked program: action clause gave {other:?}"),
         }
     }
 
+    /// Evaluates one clause; with a log, records it (conditions part by part, `select`
+    /// with what it compared).
     fn clause(
         &self,
         ctx: &dyn DecisionContext,
         target: Option<UnitId>,
         clause: &Clause,
+        kind: ClauseKind,
+        log: &mut Log,
     ) -> Result<Value> {
+        let candidates = RefCell::new(None);
+        let explaining = log.is_some();
         let eval = Eval {
             interp: self,
             ctx,
             target,
             steps: Cell::new(0),
             depth: Cell::new(0),
+            candidates: (explaining && kind == ClauseKind::Select).then_some(&candidates),
         };
-        eval.body(&clause.body, Vec::new())
+        let Some(explanation) = log else {
+            return eval.body(&clause.body, Vec::new());
+        };
+        let mut parts = Vec::new();
+        let value = match kind {
+            ClauseKind::Incomplete
+            | ClauseKind::Done
+            | ClauseKind::Keep
+            | ClauseKind::Confident => {
+                let mut frame = vec![Value::Bool(false); clause.body.slots];
+                eval.condition(&clause.body.expr, &mut frame, &mut parts)?
+            }
+            _ => eval.body(&clause.body, Vec::new())?,
+        };
+        explanation.clauses.push(ClauseRecord {
+            clause: kind,
+            value: Shown::from(&value),
+            parts,
+            candidates: candidates.into_inner().unwrap_or_default(),
+        });
+        Ok(value)
     }
 }
+
+/// Where a decision records its explanation, if it is asked for one.
+type Log = Option<Explanation>;

@@ -3,11 +3,13 @@
 
 mod context;
 mod error;
+mod explain;
 mod expr;
 mod interp;
 mod value;
 
 pub use context::{ContextSnapshot, DecisionContext, HistorySnapshot, LastSnapshot, UnitSnapshot};
 pub use error::{RuntimeError, RuntimeErrorKind};
+pub use explain::{Candidate, ClauseKind, ClauseRecord, Explanation, Part, Shown};
 pub use interp::{Interpreter, Limits};
 pub use value::{Action, Decision, Direction, GraspAction, PushAction, UnitId, Value};

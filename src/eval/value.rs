@@ -53,7 +53,7 @@ impl Value {
 }
 
 /// A push the strategy asked for; the push planner turns it into a motion.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PushAction {
     /// The unit to push.
     pub unit: UnitId,
@@ -66,7 +66,7 @@ pub struct PushAction {
 }
 
 /// A grasp the strategy asked for; the grasp planner turns it into a motion.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GraspAction {
     /// The unit to grasp.
     pub unit: UnitId,
@@ -75,7 +75,7 @@ pub struct GraspAction {
 }
 
 /// An action with its resolved parameters.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Action {
     /// A test action.
@@ -95,7 +95,7 @@ impl Action {
 }
 
 /// What one cycle of the framework (Fig. 3) decided.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "decision", rename_all = "snake_case")]
 pub enum Decision {
     /// TaskIncomplete was false: the episode is over.

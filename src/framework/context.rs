@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 
 use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
-use crate::eval::{DecisionContext, Value};
+use crate::eval::{ContextSnapshot, DecisionContext, UnitSnapshot, Value};
 use crate::perception::SceneState;
 use crate::planning::Footprint;
 use crate::planning::geometry::moments;
@@ -101,6 +101,44 @@ impl<'a> LoopContext<'a> {
             scene,
             facts,
             state,
+        }
+    }
+
+    /// Everything a strategy can read of this context, as plain data: what the trace
+    /// records so that `pile replay` decides again on the very same values.
+    pub fn snapshot(&self) -> ContextSnapshot {
+        let units = self
+            .units()
+            .into_iter()
+            .map(|id| {
+                let f = |attr| self.unit_field(id, attr);
+                let count = |attr| f(attr).map_or(0, |v| v as u32);
+                UnitSnapshot {
+                    id: id.0,
+                    area: f(UnitAttr::Area),
+                    height: f(UnitAttr::Height),
+                    width: f(UnitAttr::Width),
+                    length: f(UnitAttr::Length),
+                    x: f(UnitAttr::X),
+                    y: f(UnitAttr::Y),
+                    points: f(UnitAttr::Points).map(|v| v as u32),
+                    clearance: f(UnitAttr::Clearance),
+                    pushes: count(UnitAttr::Pushes),
+                    grasps: count(UnitAttr::Grasps),
+                    pushes_since_grasp: f(UnitAttr::PushesSinceGrasp).map(|v| v as u32),
+                    ratio: f(UnitAttr::Ratio),
+                    given_up: f(UnitAttr::GivenUp).is_some_and(|v| v != 0.0),
+                    unmoved: count(UnitAttr::Unmoved),
+                    last_match: f(UnitAttr::LastMatch),
+                }
+            })
+            .collect();
+        ContextSnapshot {
+            units,
+            last_target: self.state.target.map(|t| t.0),
+            last: self.state.last.clone(),
+            history: self.state.history.clone(),
+            index: Default::default(),
         }
     }
 

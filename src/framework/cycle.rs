@@ -12,7 +12,9 @@ use super::geometry::{bounds, crop, footprint, heights, other_footprints, top_ne
 use super::observer::{Observer, Stage};
 use super::state::LoopState;
 use super::trace::{ActRow, GraspRow, PushRow, UnitRow};
-use crate::eval::{Decision, GraspAction, Interpreter, PushAction, RuntimeError};
+use crate::eval::{
+    ContextSnapshot, Decision, Explanation, GraspAction, Interpreter, PushAction, RuntimeError,
+};
 use crate::observation::Observation;
 use crate::perception::matching::{MatchParams, match_target};
 use crate::perception::{
@@ -139,17 +141,33 @@ pub fn observe(
     Ok(Perceived { observation, scene })
 }
 
+/// A decision with what it was made on and why (the trace's `decide` event).
+#[derive(Debug, Clone)]
+pub struct Decided {
+    /// What the strategy decided.
+    pub decision: Decision,
+    /// Everything it could read, as plain data.
+    pub context: ContextSnapshot,
+    /// Every clause it evaluated, part by part.
+    pub explanation: Explanation,
+}
+
 /// Decide: the strategy's clauses on the scene and the loop's state (units that no push can
-/// reach are left out).
+/// reach are left out), explained, with the context as plain data.
 pub fn decide(
     interp: &Interpreter,
     scene: &SceneState,
     state: &LoopState,
     observer: &mut dyn Observer,
-) -> Result<Decision, RuntimeError> {
+) -> Result<Decided, RuntimeError> {
     timed(observer, Stage::Decide, || {
         let ctx = LoopContext::new(scene, state);
-        interp.decide(&ctx)
+        let (decision, explanation) = interp.decide_explained(&ctx)?;
+        Ok(Decided {
+            decision,
+            context: ctx.snapshot(),
+            explanation,
+        })
     })
 }
 

@@ -8,6 +8,7 @@
 
 use super::cycle::{self, Perceived, Planned, StageError};
 use super::observer::Observer;
+use super::reload::{Reload, Reloader, StrategySource, param_texts};
 use super::state::LoopState;
 use super::summary::Summary;
 use super::trace::{self, ActRow, Event};
@@ -126,23 +127,34 @@ pub fn run_episode(
     scene_name: &str,
     observer: &mut dyn Observer,
 ) -> std::io::Result<EpisodeResult> {
-    let params = interp
-        .params()
-        .map(|(n, v)| match v {
-            crate::check::program::Literal::Number(x) => format!("{n}={x}"),
-            crate::check::program::Literal::Bool(b) => format!("{n}={b}"),
-        })
-        .collect();
+    run_episode_watched(interp, robot, options, scene_name, observer, &mut ())
+}
+
+/// [`run_episode`], asking `reloader` before every decision for a new strategy: one it gives
+/// decides from then on (the loop's state carries over; its perception clause sets the
+/// evaluation of the pushes after it), and the trace records a `reload` event.
+pub fn run_episode_watched(
+    interp: &Interpreter,
+    robot: &mut dyn Robot,
+    options: &EpisodeOptions,
+    scene_name: &str,
+    observer: &mut dyn Observer,
+    reloader: &mut dyn Reloader,
+) -> std::io::Result<EpisodeResult> {
     observer.event(&Event::Start {
         format: trace::FORMAT,
         strategy: interp.strategy().name.clone(),
         scene: scene_name.to_string(),
         seed: options.seed,
-        params,
+        params: param_texts(interp),
         perception: interp.strategy().perception.kind,
+        source: StrategySource::of(interp),
     })?;
     let mut run = Run {
-        interp,
+        given: interp,
+        reloaded: None,
+        evaluate: options.evaluate.clone(),
+        reloader,
         options,
         state: LoopState::default(),
         current: None,
@@ -182,7 +194,13 @@ pub fn run_episode(
 }
 
 struct Run<'a, 'p> {
-    interp: &'a Interpreter<'p>,
+    /// The strategy the episode started with.
+    given: &'a Interpreter<'p>,
+    /// The strategy `reloader` gave last, if any: it decides instead.
+    reloaded: Option<Box<Reload>>,
+    /// Evaluation of pushes: the options', or set by the reloaded strategy's perception.
+    evaluate: EvaluateParams,
+    reloader: &'a mut dyn Reloader,
     options: &'a EpisodeOptions,
     state: LoopState,
     current: Option<Perceived>,
@@ -195,6 +213,33 @@ fn record(observer: &mut dyn Observer, event: Event) -> Result<(), Failure> {
 }
 
 impl Run<'_, '_> {
+    /// The strategy deciding now.
+    fn interp(&self) -> Interpreter<'_> {
+        match &self.reloaded {
+            Some(r) => r.interpreter(self.given.limits()),
+            None => self.given.clone(),
+        }
+    }
+
+    /// A new strategy from the reloader, if it has one: it decides from `cycle` on.
+    fn reload(&mut self, cycle: u32, observer: &mut dyn Observer) -> Result<(), Failure> {
+        let Some(new) = self.reloader.poll() else {
+            return Ok(());
+        };
+        let reloaded = Box::new(new);
+        let interp = reloaded.interpreter(self.given.limits());
+        self.evaluate = super::evaluate_params(&interp, self.options.seed);
+        let event = Event::Reload {
+            cycle,
+            strategy: interp.strategy().name.clone(),
+            params: param_texts(&interp),
+            source: StrategySource::of(&interp),
+        };
+        drop(interp);
+        self.reloaded = Some(reloaded);
+        record(observer, event)
+    }
+
     fn observe(
         &mut self,
         robot: &mut dyn Robot,
@@ -236,6 +281,7 @@ impl Run<'_, '_> {
             if super::interrupt::requested() {
                 return Ok(EndReason::Interrupted);
             }
+            self.reload(cycle, observer)?;
             let now = self.current.take().expect("an observation");
             let next = self.cycle(cycle, &now, robot, observer);
             // A cycle that failed before observing again leaves `now` as the last observation.
@@ -271,8 +317,18 @@ impl Run<'_, '_> {
         robot: &mut dyn Robot,
         observer: &mut dyn Observer,
     ) -> Result<Step, Failure> {
-        let decision = cycle::decide(self.interp, &now.scene, &self.state, observer)
+        let decided = cycle::decide(&self.interp(), &now.scene, &self.state, observer)
             .map_err(|e| self.strategy_failure(e))?;
+        let decision = decided.decision.clone();
+        record(
+            observer,
+            Event::Decide {
+                cycle,
+                context: Box::new(decided.context),
+                decision: decided.decision,
+                explanation: decided.explanation,
+            },
+        )?;
         let Decision::Act {
             target,
             kept,
@@ -346,9 +402,9 @@ impl Run<'_, '_> {
                 cycle::push(robot, &plan, observer)?;
                 self.state.push_made();
                 let after = self.observe(robot, observer)?;
-                let kind = self.interp.strategy().perception.kind;
+                let kind = self.interp().strategy().perception.kind;
                 let evidence =
-                    cycle::evaluate_push(now, &after, target, kind, &o.evaluate, observer)?;
+                    cycle::evaluate_push(now, &after, target, kind, &self.evaluate, observer)?;
                 let model = (kind != PerceptionKind::None).then_some(&o.model);
                 let evaluation = self
                     .state
@@ -400,8 +456,8 @@ impl Run<'_, '_> {
                     },
                 )?;
                 let after = self.observe(robot, observer)?;
-                let topology =
-                    (!counted).then(|| cycle::rematch(now, &after, target, &o.evaluate.matching));
+                let topology = (!counted)
+                    .then(|| cycle::rematch(now, &after, target, &self.evaluate.matching));
                 self.state
                     .grasped(counted, topology.as_ref(), &now.scene, &after.scene);
                 Ok(Step::Next(Box::new(after)))
@@ -410,7 +466,7 @@ impl Run<'_, '_> {
     }
 
     fn strategy_failure(&self, e: RuntimeError) -> Failure {
-        let located = e.located(&self.interp.program().sources);
+        let located = e.located(&self.interp().program().sources);
         Failure::Stop(Stop {
             code: code_of(&located),
             message: render_plain(&located),

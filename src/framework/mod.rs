@@ -15,6 +15,8 @@ pub mod memory;
 mod observer;
 mod options;
 pub mod pictures;
+pub mod reload;
+pub mod replay;
 pub mod state;
 mod summary;
 mod timing;
@@ -22,9 +24,12 @@ pub mod trace;
 
 pub use context::LoopContext;
 pub use cycle::{Perceived, Planned, StageError};
-pub use episode::{DEFAULT_MAX_CYCLES, EpisodeOptions, EpisodeResult, run_episode};
+pub use episode::{
+    DEFAULT_MAX_CYCLES, EpisodeOptions, EpisodeResult, run_episode, run_episode_watched,
+};
 pub use observer::{Observer, Observers, Stage};
 pub use options::evaluate_params;
+pub use reload::{Reload, Reloader, StrategySource};
 pub use summary::{OutcomeCounts, Summary};
 pub use timing::{STAGES, StageSeconds, Timings};
 

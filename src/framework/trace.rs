@@ -11,12 +11,16 @@ use std::io::{self, Write};
 use serde::{Deserialize, Serialize};
 
 use super::observer::Observer;
+use super::reload::StrategySource;
 use super::summary::Summary;
+use crate::eval::{ContextSnapshot, Decision, Explanation};
 use crate::vocab::{Motion, Outcome, PerceptionKind, Topology, UnitId};
 
-/// The version of the JSON-lines trace format, recorded in every `start` event. Version 2:
-/// typed plans and target reasons, symbols as enums, ground truth of a grasp in `truth`.
-pub const FORMAT: u32 = 2;
+/// The version of the JSON-lines trace format, recorded in every `start` event. Version 3:
+/// the strategy's source in `start`, a `decide` event per decision (its context, decision and
+/// explanation), `reload` events. Version 2: typed plans and target reasons, symbols as
+/// enums, ground truth of a grasp in `truth`.
+pub const FORMAT: u32 = 3;
 
 /// A unit as the trace shows it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -158,6 +162,31 @@ pub enum Event {
         params: Vec<String>,
         /// Perception module.
         perception: PerceptionKind,
+        /// The strategy file (for `pile replay`).
+        source: StrategySource,
+    },
+    /// The strategy file changed, checked clean and runs from this cycle on
+    /// (`pile run --watch`).
+    Reload {
+        /// The first cycle it decides.
+        cycle: u32,
+        /// Strategy name.
+        strategy: String,
+        /// Param values, `name=value`.
+        params: Vec<String>,
+        /// The new file.
+        source: StrategySource,
+    },
+    /// The strategy decided, on this context (everything it can read), for these reasons.
+    Decide {
+        /// Cycle.
+        cycle: u32,
+        /// What the strategy read.
+        context: Box<ContextSnapshot>,
+        /// What it decided.
+        decision: Decision,
+        /// Why: every clause evaluated, part by part.
+        explanation: Explanation,
     },
     /// An observation was segmented.
     Observe {
@@ -273,29 +302,77 @@ impl<W: Write> Observer for JsonLines<W> {
     }
 }
 
-/// Readable text, one line per event (flushed after every event).
+/// Readable text, one line per event (flushed after every event); with `explain`, the
+/// decisions' explanations too.
 pub struct Text<W: Write> {
     out: W,
+    explain: bool,
 }
 
 impl<W: Write> Text<W> {
     /// Writes to `out`.
     pub fn new(out: W) -> Text<W> {
-        Text { out }
+        Text {
+            out,
+            explain: false,
+        }
+    }
+
+    /// Writes every decision's explanation too (`--explain`).
+    pub fn explained(mut self) -> Text<W> {
+        self.explain = true;
+        self
     }
 }
 
 impl<W: Write> Observer for Text<W> {
     fn event(&mut self, event: &Event) -> io::Result<()> {
-        self.out.write_all(render(event).as_bytes())?;
+        let text = if self.explain {
+            render_explained(event)
+        } else {
+            render(event)
+        };
+        self.out.write_all(text.as_bytes())?;
         self.out.flush()
     }
 }
 
-/// The readable form of one event (ends in a newline).
+/// The readable form of one event with a decision's explanation: a line per clause and per
+/// part of its condition (`pile run --explain`); other events as [`render`] has them.
+pub fn render_explained(event: &Event) -> String {
+    match event {
+        Event::Decide {
+            cycle, explanation, ..
+        } => {
+            let mut s = format!("{cycle:>4} decide\n");
+            for line in explanation.lines("          ") {
+                s.push_str(&line);
+                s.push('\n');
+            }
+            s
+        }
+        other => render(other),
+    }
+}
+
+/// The readable form of one event (ends in a newline). A `decide` event is shown only by
+/// [`render_explained`]: the `target` and `act` lines say what it decided.
 pub fn render(event: &Event) -> String {
     let mut s = String::new();
     match event {
+        Event::Decide { .. } => return s,
+        Event::Reload {
+            cycle,
+            strategy,
+            source,
+            ..
+        } => {
+            let _ = write!(
+                s,
+                "{cycle:>4} reload    strategy {strategy} from {} (hash {}): used from this cycle on",
+                source.file, source.hash
+            );
+        }
         Event::Start {
             strategy,
             scene,
