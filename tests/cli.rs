@@ -165,6 +165,37 @@ fn decide_evaluates_one_cycle_with_overrides() {
     let decision: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(decision["action"]["kind"], "grasp");
 
+    // --explain: the decision's line, then a line per clause and per part of its condition.
+    let out = pile(&[
+        "decide",
+        "strategies/adaptive.pile",
+        "--context",
+        ctx,
+        "--explain",
+    ]);
+    let text = stdout(&out);
+    let mut lines = text.lines();
+    let decision: serde_json::Value = serde_json::from_str(lines.next().unwrap()).unwrap();
+    assert_eq!(decision["action"]["kind"], "push");
+    let rest: Vec<&str> = lines.collect();
+    assert_eq!(
+        rest,
+        [
+            "incomplete when: true",
+            "  scene.units.count > 0: true (2 vs 0)",
+            "keep target when: true",
+            "  last.matched: true",
+            "  not last.removed: true",
+            "  target.pushes <= max_pushes: true (2 vs 10)",
+            "confident when: false",
+            "  target.pushes >= min_pushes: true (2 vs 2)",
+            "  last.action == push: true (push vs push)",
+            "  target.ratio > ratio: false (5 vs 6)",
+            "test: push unit 1 (max 0.04, away, height 0.02)",
+        ],
+        "{text}"
+    );
+
     let out = pile(&[
         "decide",
         "strategies/adaptive.pile",
