@@ -4,7 +4,10 @@
 mod common;
 
 use pile::builtins::{HistoryAttr, LastAttr, UnitAttr};
-use pile::eval::{Decision, DecisionContext, Interpreter, RuntimeErrorKind, UnitId, Value};
+use pile::eval::{
+    ClauseKind, Decision, DecisionContext, Explanation, Interpreter, RuntimeErrorKind, Shown,
+    UnitId, Value,
+};
 
 /// Two units; unit 1 stands alone (infinite clearance). `last` answers `ratio` with a bool,
 /// the wrong kind, to check that the interpreter notices.
@@ -140,4 +143,50 @@ fn filter_any_all_and_ties() {
         ),
         "{d:?}"
     );
+}
+
+#[test]
+fn an_explanation_names_every_part_and_what_select_compared() {
+    let text = "strategy s {
+        param enough = 2
+        let tested = target.pushes >= enough
+        done when scene.units.empty
+        select max_by(scene.units, u -> u.clearance)
+        confident when tested and target.ratio > 6.0 or { let r = target.ratio; r > 100.0 }
+        complete grasp(target)
+        test push(target)
+    }";
+    let program = common::program("s.pile", text);
+    let interp = Interpreter::new(&program, "s").unwrap();
+    // Unit 1 stands alone: its clearance is infinite, written "inf" in JSON.
+    let ctx = pile::eval::ContextSnapshot::from_json(
+        r#"{"units": [{"id": 1, "clearance": "inf", "pushes": 3, "ratio": 3.62},
+                      {"id": 2, "clearance": 0.01}]}"#,
+    )
+    .unwrap();
+    let (decision, why) = interp.decide_explained(&ctx).unwrap();
+    assert_eq!(decision, interp.decide(&ctx).unwrap());
+    assert_eq!(why.decided_by(), Some(ClauseKind::Test));
+    let lines = why.lines("");
+    assert_eq!(
+        lines,
+        [
+            "done when: false",
+            "  scene.units.empty: false",
+            "select: unit 1 of [1: inf, 2: 0.01]",
+            "confident when: false",
+            "  target.pushes >= enough: true (3 vs 2)",
+            "  target.ratio > 6.0: false (3.62 vs 6)",
+            "  r > 100.0: false (3.62 vs 100)",
+            "test: push unit 1 (max 0.04, away, height 0.02)",
+        ],
+        "{lines:#?}"
+    );
+    // Typed in the trace: the infinite key survives JSON, and so does every other value.
+    let json = serde_json::to_string(&why).unwrap();
+    assert!(json.contains(r#"{"unit":1,"key":"inf"}"#), "{json}");
+    let back: Explanation = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, why);
+    let part = &why.clauses[2].parts[1];
+    assert_eq!(part.sides, Some([Shown::Number(3.62), Shown::Number(6.0)]));
 }

@@ -305,6 +305,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         strategy: interp.strategy().name.clone(),
         set: args.set.clone(),
         seen: StrategySource::of(&interp).hash,
+        unreadable: false,
     });
     let reloader: &mut dyn pile::framework::Reloader = match &mut watch {
         Some(w) => w,

@@ -26,6 +26,8 @@ pub struct FileWatch {
     pub set: Vec<String>,
     /// The hash of the version seen last (checked or not).
     pub seen: String,
+    /// The file could not be read at the last poll (said once).
+    pub unreadable: bool,
 }
 
 impl FileWatch {
@@ -40,7 +42,18 @@ impl FileWatch {
 
 impl Reloader for FileWatch {
     fn poll(&mut self) -> Option<Reload> {
-        let text = std::fs::read_to_string(&self.path).ok()?;
+        let text = match std::fs::read_to_string(&self.path) {
+            Ok(text) => text,
+            Err(e) => {
+                // Said once, until the file can be read again (an editor between writes).
+                if !self.unreadable {
+                    self.unreadable = true;
+                    self.refuse(&format!("cannot be read ({e})"));
+                }
+                return None;
+            }
+        };
+        self.unreadable = false;
         let h = hash(&text);
         if h == self.seen {
             return None;
