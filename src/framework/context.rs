@@ -1,13 +1,15 @@
 //! The interpreter's view of the loop: [`LoopContext`] answers a strategy's queries about the
 //! scene, the tracked target, `last` and `history` (a [`DecisionContext`]).
 
+use std::cell::OnceCell;
+
 use nalgebra::Point2;
 
 use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{ContextSnapshot, DecisionContext, UnitSnapshot, Value};
 use crate::perception::SceneState;
 use crate::planning::geometry::moments;
-use crate::planning::{Footprint, weakest_joint};
+use crate::planning::{Footprint, Joint, weakest_joint};
 use crate::vocab::UnitId;
 
 use super::geometry::footprint;
@@ -73,6 +75,9 @@ pub struct LoopContext<'a> {
     scene: &'a SceneState,
     facts: Vec<UnitFacts>,
     state: &'a LoopState,
+    prints: Vec<Footprint>,
+    /// Each unit's weakest joint, found when first read.
+    joints: Vec<OnceCell<Option<Joint>>>,
 }
 
 impl<'a> LoopContext<'a> {
@@ -101,6 +106,8 @@ impl<'a> LoopContext<'a> {
             scene,
             facts,
             state,
+            joints: prints.iter().map(|_| OnceCell::new()).collect(),
+            prints,
         }
     }
 
@@ -130,6 +137,11 @@ impl<'a> LoopContext<'a> {
                     given_up: f(UnitAttr::GivenUp).is_some_and(|v| v != 0.0),
                     unmoved: count(UnitAttr::Unmoved),
                     last_match: f(UnitAttr::LastMatch),
+                    // One joint search for both of its fields.
+                    neck: self.joint(id).map(|j| j.neck).or(Some(0.0)),
+                    step: self.joint(id).map(|j| j.step).or(Some(0.0)),
+                    candidates: count(UnitAttr::Candidates),
+                    trend: f(UnitAttr::Trend),
                 }
             })
             .collect();
@@ -140,6 +152,12 @@ impl<'a> LoopContext<'a> {
             history: self.state.history.clone(),
             index: Default::default(),
         }
+    }
+
+    /// The unit's weakest joint (see [`weakest_joint`]), found once per unit and context.
+    fn joint(&self, unit: UnitId) -> Option<Joint> {
+        let i = self.index(unit)?;
+        *self.joints[i].get_or_init(|| weakest_joint(&self.prints[i].points))
     }
 
     fn index(&self, unit: UnitId) -> Option<usize> {
@@ -179,8 +197,8 @@ impl DecisionContext for LoopContext<'_> {
             UnitAttr::GivenUp => f64::from(u8::from(m.given_up)),
             UnitAttr::Unmoved => f64::from(m.unmoved),
             UnitAttr::LastMatch => m.last_match,
-            UnitAttr::Neck => weakest_joint(&footprint(u).points).map_or(0.0, |j| j.neck),
-            UnitAttr::Step => weakest_joint(&footprint(u).points).map_or(0.0, |j| j.step),
+            UnitAttr::Neck => self.joint(unit).map_or(0.0, |j| j.neck),
+            UnitAttr::Step => self.joint(unit).map_or(0.0, |j| j.step),
             UnitAttr::Candidates => f64::from(m.candidates),
             UnitAttr::Trend => m.trend(),
         })
