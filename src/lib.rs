@@ -29,6 +29,8 @@ pub mod diagnostic;
 pub mod eval;
 pub mod experiment;
 pub mod framework;
+#[cfg(feature = "lsp")]
+pub mod lsp;
 pub mod observation;
 pub mod output;
 pub mod perception;

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 
 use serde_json::{Value, json};
 
-use super::{ACTIONS, ATTRS, FUNCTIONS, PERCEPTION, ParamType, ROOTS, SYMBOLS};
+use super::{ACTIONS, ATTRS, FUNCTIONS, FunctionSpec, PERCEPTION, ParamType, ROOTS, SYMBOLS};
 use crate::vocab::Type;
 
 fn param_type(ty: ParamType) -> String {
@@ -27,6 +27,17 @@ fn owner_name(ty: Type) -> &'static str {
     }
 }
 
+/// A builtin function's signature as `pile builtins` shows it: `min_by(units: units, key:
+/// unit -> quantity) -> unit`.
+pub fn signature(f: &FunctionSpec) -> String {
+    let params: Vec<String> = f
+        .params
+        .iter()
+        .map(|(n, t)| format!("{n}: {}", param_type(*t)))
+        .collect();
+    format!("{}({}) -> {}", f.name, params.join(", "), param_type(f.ret))
+}
+
 /// The registry as text, one entry per line group, for `pile builtins`.
 pub fn listing_text() -> String {
     let mut out = String::new();
@@ -46,13 +57,7 @@ pub fn listing_text() -> String {
     }
     let _ = writeln!(out, "\nFunctions");
     for f in FUNCTIONS {
-        let params: Vec<String> = f
-            .params
-            .iter()
-            .map(|(n, t)| format!("{n}: {}", param_type(*t)))
-            .collect();
-        let sig = format!("{}({}) -> {}", f.name, params.join(", "), param_type(f.ret));
-        let _ = writeln!(out, "  {sig}\n      {}", f.doc);
+        let _ = writeln!(out, "  {}\n      {}", signature(f), f.doc);
     }
     let _ = writeln!(out, "\nActions");
     for a in ACTIONS {

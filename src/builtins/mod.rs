@@ -7,7 +7,7 @@
 
 mod listing;
 
-pub use listing::{listing_json, listing_text};
+pub use listing::{listing_json, listing_text, signature};
 
 use crate::perception::EvaluateParams;
 pub use crate::vocab::{ActionKind, PerceptionKind, Symbol};

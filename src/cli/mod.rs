@@ -15,6 +15,7 @@ mod demo;
 mod eval;
 mod eval_merge;
 mod eval_report;
+mod lsp;
 mod output;
 mod perceive;
 mod record;
@@ -54,6 +55,9 @@ enum Command {
     Train(train::Args),
     /// Every strategy on every scene and seed: Table II, results files and figures.
     Eval(eval::Args),
+    /// The language server for editors: LSP on stdin and stdout (diagnostics, hover,
+    /// completion, go to definition).
+    Lsp(lsp::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
     /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
@@ -75,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Lsp(a) => lsp::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }
