@@ -1,114 +1,13 @@
 //! `pile lsp` as an editor meets it: the real binary, spoken to over stdio in JSON-RPC with
 //! `Content-Length` frames, from `initialize` to `exit`.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{Receiver, channel};
-use std::time::Duration;
+use std::io::Read;
 
 use serde_json::{Value, json};
 
-/// Longest wait for one message: a guard against a hung server, not a speed check.
-const PATIENCE: Duration = Duration::from_secs(120);
-
-struct Client {
-    child: Child,
-    stdin: ChildStdin,
-    incoming: Receiver<Value>,
-    next_id: i64,
-}
-
-impl Client {
-    fn start(cache: &std::path::Path) -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_pile"))
-            .arg("lsp")
-            .env("XDG_CACHE_HOME", cache)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start pile lsp");
-        let stdin = child.stdin.take().unwrap();
-        let mut stdout = BufReader::new(child.stdout.take().unwrap());
-        let (send, incoming) = channel();
-        std::thread::spawn(move || {
-            while let Some(message) = read_frame(&mut stdout) {
-                if send.send(message).is_err() {
-                    break;
-                }
-            }
-        });
-        Client {
-            child,
-            stdin,
-            incoming,
-            next_id: 0,
-        }
-    }
-
-    fn send_raw(&mut self, bytes: &[u8]) {
-        self.stdin.write_all(bytes).unwrap();
-        self.stdin.flush().unwrap();
-    }
-
-    fn send(&mut self, message: Value) {
-        let body = message.to_string();
-        self.send_raw(format!("Content-Length: {}\r\n\r\n{body}", body.len()).as_bytes());
-    }
-
-    fn notify(&mut self, method: &str, params: Value) {
-        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
-    }
-
-    fn next(&mut self) -> Value {
-        self.incoming
-            .recv_timeout(PATIENCE)
-            .expect("a message from the server")
-    }
-
-    /// The response to a new request (notifications on the way are dropped).
-    fn request(&mut self, method: &str, params: Value) -> Value {
-        self.next_id += 1;
-        let id = self.next_id;
-        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
-        loop {
-            let message = self.next();
-            if message["id"] == json!(id) {
-                return message;
-            }
-        }
-    }
-
-    /// The next notification of `method`.
-    fn notification(&mut self, method: &str) -> Value {
-        loop {
-            let message = self.next();
-            if message["method"] == method {
-                return message["params"].clone();
-            }
-        }
-    }
-}
-
-fn read_frame(input: &mut impl BufRead) -> Option<Value> {
-    let mut length = None;
-    loop {
-        let mut line = String::new();
-        if input.read_line(&mut line).ok()? == 0 {
-            return None;
-        }
-        let line = line.trim_end();
-        if line.is_empty() {
-            break;
-        }
-        if let Some(n) = line.strip_prefix("Content-Length: ") {
-            length = n.parse::<usize>().ok();
-        }
-    }
-    let mut body = vec![0; length?];
-    input.read_exact(&mut body).ok()?;
-    serde_json::from_slice(&body).ok()
-}
+#[path = "lsp/client.rs"]
+mod client;
+use client::Client;
 
 const STRATEGY: &str = "\
 # A strategy for the editor test.
@@ -296,11 +195,38 @@ fn an_editor_session_over_stdio() {
             "{other} is not a unit field: {labels:?}"
         );
     }
+    // A half-typed `def`: its parameter's written type gives the fields.
+    let in_def = STRATEGY.replace("u.area < 20cm2", "u.");
     client.notify(
         "textDocument/didChange",
-        json!({"textDocument": {"uri": uri, "version": 4}, "contentChanges": [{"text": STRATEGY}]}),
+        json!({"textDocument": {"uri": uri, "version": 4}, "contentChanges": [{"text": in_def}]}),
     );
     client.notification("textDocument/publishDiagnostics");
+    let completion = client.request(
+        "textDocument/completion",
+        json!({"textDocument": {"uri": uri}, "position": at(&in_def, "u.\n", 0, 2)}),
+    );
+    let labels: Vec<&str> = completion["result"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{completion}"))
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    assert!(
+        labels.contains(&"area") && !labels.contains(&"units"),
+        "{labels:?}"
+    );
+
+    // A change with a range (incremental) is applied to the text the server holds.
+    let start = at(&in_def, "u.\n", 0, 0);
+    let end = at(&in_def, "u.\n", 0, 2);
+    client.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 5}, "contentChanges": [
+            {"range": {"start": start, "end": end}, "text": "u.area < 20cm2"}]}),
+    );
+    let published = client.notification("textDocument/publishDiagnostics");
+    assert_eq!(published["diagnostics"], json!([]), "{published}");
 
     // Definition: a def call goes to its name; `use std.targets` to the module's file.
     let def = client.request(

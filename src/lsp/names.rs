@@ -199,16 +199,15 @@ pub fn receiver_type(doc: &Document, dot: usize) -> Option<Type> {
     Some(ty)
 }
 
-/// The written type of parameter `name` of the `def` around byte `offset`.
+/// The type written for `name` in the nearest `name: type` before byte `offset`: a `def`'s
+/// parameter (read from the text, so it works while the `def` is half typed).
 fn param_type(doc: &Document, name: &str, offset: usize) -> Option<Type> {
-    let file = doc.ast.as_ref()?;
-    file.items.iter().find_map(|item| match item {
-        ast::Item::Def(d) if (d.span.start as usize..=d.span.end as usize).contains(&offset) => d
-            .params
-            .iter()
-            .find(|p| p.name.node == name)
-            .and_then(|p| Type::from_name(&p.ty.node)),
-        _ => None,
+    let text = &doc.text[..offset];
+    text.rmatch_indices(name).find_map(|(i, _)| {
+        let whole = cursor::word_at(text, i).is_some_and(|w| w.start == i && w.text == name);
+        let rest = text[i + name.len()..].trim_start().strip_prefix(':')?;
+        let ty = cursor::word_at(rest, rest.len() - rest.trim_start().len())?;
+        whole.then(|| Type::from_name(ty.text)).flatten()
     })
 }
 

@@ -163,11 +163,23 @@ impl<W: Write> Server<W> {
                 let Some(p) = notification_params::<DidChangeTextDocumentParams>(n) else {
                     return Ok(());
                 };
-                // Full synchronisation: the last change holds the whole text.
-                let Some(change) = p.content_changes.into_iter().last() else {
-                    return Ok(());
+                let uri = p.text_document.uri;
+                let mut text = match self.documents.remove(uri.as_str()) {
+                    Some(doc) => doc.text,
+                    None => String::new(),
                 };
-                let doc = Document::new(p.text_document.uri, change.text);
+                // The server asks for whole texts; a change with a range is applied anyway.
+                for change in p.content_changes {
+                    match change.range {
+                        Some(range) => {
+                            let index = LineIndex::new(&text);
+                            let (start, end) = (index.offset(range.start), index.offset(range.end));
+                            text.replace_range(start..end.max(start), &change.text);
+                        }
+                        None => text = change.text,
+                    }
+                }
+                let doc = Document::new(uri, text);
                 self.open(doc, Some(p.text_document.version))
             }
             "textDocument/didClose" => {
