@@ -17,9 +17,11 @@ use std.targets.smallest_open
 def small_enough(u: unit) -> bool = u.area < 20cm2
 
 strategy probe {
+    # The likelihood-ratio threshold.
+    param threshold = 6.0
     incomplete when count(scene.units) > 0
     select smallest_open(scene.units)
-    confident when small_enough(target) and target.ratio > 6.0
+    confident when small_enough(target) and target.ratio > threshold
     complete grasp(target)
     test push(target, max: 4cm)
 }
@@ -153,6 +155,21 @@ fn an_editor_session_over_stdio() {
     ));
     assert!(field.contains("unit.ratio: number"), "{field}");
     assert!(!field.contains("last.ratio"), "target is a unit: {field}");
+    let param = client.request(
+        "textDocument/hover",
+        position(uri, at(STRATEGY, "threshold\n", 0, 2)),
+    );
+    let param = hover_text(&param);
+    assert!(param.contains("param threshold = 6.0"), "{param}");
+    assert!(param.contains("The likelihood-ratio threshold."), "{param}");
+    let keyword = client.request(
+        "textDocument/hover",
+        position(uri, at(STRATEGY, "select", 0, 0)),
+    );
+    assert!(
+        hover_text(&keyword).contains("HighestUtilityTarget"),
+        "{keyword}"
+    );
     let comment = client.request(
         "textDocument/hover",
         position(uri, at(STRATEGY, "editor test", 0, 0)),
@@ -164,7 +181,7 @@ fn an_editor_session_over_stdio() {
     );
 
     // Completion after `target.`: the fields of a unit (the text need not parse).
-    let typing = STRATEGY.replace("target.ratio > 6.0", "target.");
+    let typing = STRATEGY.replace("target.ratio > threshold", "target.");
     client.notify(
         "textDocument/didChange",
         json!({"textDocument": {"uri": uri, "version": 3}, "contentChanges": [{"text": typing}]}),
@@ -260,6 +277,12 @@ fn an_editor_session_over_stdio() {
         imported["result"]["range"]["start"],
         json!({"line": line, "character": 4})
     );
+    let param = client.request(
+        "textDocument/definition",
+        position(uri, at(STRATEGY, "threshold\n", 0, 0)),
+    );
+    let declared = at(STRATEGY, "threshold = ", 0, 0);
+    assert_eq!(param["result"]["range"]["start"], declared, "{param}");
     let builtin = client.request(
         "textDocument/definition",
         position(uri, at(STRATEGY, "count(", 0, 0)),

@@ -1,4 +1,5 @@
-//! `textDocument/definition`: where a `def` is declared, or the file of a `use`d module.
+//! `textDocument/definition`: where a `def`, a `param` or a `let` is declared, or the file of a
+//! `use`d module.
 
 use lsp_types::{Location, Position, Range};
 
@@ -26,6 +27,10 @@ pub fn definition(doc: &Document, offset: usize) -> Option<Location> {
             let name = decl.name.span;
             let range = LineIndex::new(&text).range(name.start as usize, name.end as usize);
             Some(Location::new(uri, range))
+        }
+        Meaning::Clause { name, .. } => {
+            let range = LineIndex::new(&doc.text).range(name.0, name.1);
+            Some(Location::new(doc.uri.clone(), range))
         }
         Meaning::Module(_, source) => {
             let start = Position::new(0, 0);

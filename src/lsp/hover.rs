@@ -94,6 +94,14 @@ pub fn markdown(meaning: &Meaning) -> String {
                 .collect();
             parts.join("\n\n---\n\n")
         }
+        Meaning::Clause { written, doc, .. } => {
+            let mut out = code(written);
+            if !doc.is_empty() {
+                let _ = write!(out, "\n\n{doc}");
+            }
+            out
+        }
+        Meaning::Keyword(what) => what.to_string(),
         Meaning::Perception(p) => {
             let mut out = format!("{}\n\n{}", code(&format!("perception {}", p.name)), p.doc);
             for o in p.options {

@@ -39,7 +39,74 @@ pub enum Meaning {
     Fields(Vec<&'static AttrSpec>),
     /// A perception module.
     Perception(&'static PerceptionSpec),
+    /// A strategy's `param` or `let` clause, in the document.
+    Clause {
+        /// The clause's text (`param ratio = 6.0`).
+        written: String,
+        /// Its doc comment.
+        doc: String,
+        /// The byte range of its name.
+        name: (usize, usize),
+    },
+    /// A keyword, with what it does.
+    Keyword(&'static str),
 }
+
+/// What each clause and declaration keyword does (Fig. 3's names in parentheses).
+const KEYWORDS: &[(&str, &str)] = &[
+    (
+        "strategy",
+        "`strategy name { clauses }`: one strategy, the clauses of the interaction loop (Fig. 3).",
+    ),
+    (
+        "param",
+        "`param name = literal`: a named value the clauses read; `--set name=value` changes it.",
+    ),
+    (
+        "perception",
+        "`perception module { option = value }`: how a push's evidence is computed (`sparse`, `shape` or `none`).",
+    ),
+    (
+        "incomplete",
+        "`incomplete when EXPR` (TaskIncomplete): the episode goes on while it holds.",
+    ),
+    (
+        "done",
+        "`done when EXPR`: the episode ends when it holds (the negation of TaskIncomplete).",
+    ),
+    (
+        "keep",
+        "`keep target when EXPR` (ContinueTestingLastTarget): the last target stays the target while it holds.",
+    ),
+    (
+        "select",
+        "`select EXPR` (HighestUtilityTarget): the unit to work on when no target is kept.",
+    ),
+    (
+        "confident",
+        "`confident when EXPR` (ConfidentOfSingulation): when it holds the complete action runs, else the test action.",
+    ),
+    (
+        "complete",
+        "`complete ACTION` (CompleteAction): the action when confident, a grasp.",
+    ),
+    (
+        "test",
+        "`test ACTION` (TestAction): the action when not confident, a push.",
+    ),
+    (
+        "let",
+        "`let name = EXPR`: a named expression, evaluated where it is used.",
+    ),
+    (
+        "def",
+        "`def name(p: type, ...) -> type = EXPR`: a function of your own; the `#` comment above it is its documentation.",
+    ),
+    (
+        "use",
+        "`use module.name`, `use module.{a, b}`, `use module.*`: definitions of a module (`std.targets`).",
+    ),
+];
 
 /// The name under byte `offset` of `doc` and what it means.
 pub fn meaning_at(doc: &Document, offset: usize) -> Option<(Word<'_>, Meaning)> {
@@ -63,8 +130,42 @@ pub fn meaning_at(doc: &Document, offset: usize) -> Option<(Word<'_>, Meaning)> 
     if cursor::previous_word(text, word.start).is_some_and(|w| w.text == "perception") {
         return builtins::perception(word.text).map(|p| (word, Meaning::Perception(p)));
     }
-    let meaning = visible_def(doc, word.text).or_else(|| builtin(word.text))?;
+    if let Some((_, what)) = KEYWORDS.iter().find(|(k, _)| *k == word.text) {
+        return Some((word, Meaning::Keyword(what)));
+    }
+    let meaning = strategy_clause(doc, offset, word.text)
+        .or_else(|| visible_def(doc, word.text))
+        .or_else(|| builtin(word.text))?;
     Some((word, meaning))
+}
+
+/// The `param` or `let` clause called `name` of the strategy around byte `offset`.
+fn strategy_clause(doc: &Document, offset: usize, name: &str) -> Option<Meaning> {
+    let strategy = doc
+        .ast
+        .iter()
+        .flat_map(|f| &f.items)
+        .find_map(|i| match i {
+            ast::Item::Strategy(s)
+                if (s.span.start as usize..=s.span.end as usize).contains(&offset) =>
+            {
+                Some(s)
+            }
+            _ => None,
+        })?;
+    strategy.clauses.iter().find_map(|c| match &c.kind {
+        ast::ClauseKind::Param { name: n, .. } | ast::ClauseKind::Let { name: n, .. }
+            if n.node == name =>
+        {
+            let (start, end) = (c.span.start as usize, c.span.end as usize);
+            Some(Meaning::Clause {
+                written: doc.text[start..end].to_string(),
+                doc: document::doc_comment(&doc.text, start),
+                name: (n.span.start as usize, n.span.end as usize),
+            })
+        }
+        _ => None,
+    })
 }
 
 /// A name in a `use` declaration: a module path (up to the name) or an imported `def`.
