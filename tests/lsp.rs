@@ -160,7 +160,10 @@ fn an_editor_session_over_stdio() {
         position(uri, at(STRATEGY, "threshold\n", 0, 2)),
     );
     let param = hover_text(&param);
-    assert!(param.contains("param threshold = 6.0"), "{param}");
+    assert!(
+        param.starts_with("```pile\nparam threshold = 6.0\n```"),
+        "{param}"
+    );
     assert!(param.contains("The likelihood-ratio threshold."), "{param}");
     let keyword = client.request(
         "textDocument/hover",

@@ -154,10 +154,11 @@ fn strategy_clause(doc: &Document, offset: usize, name: &str) -> Option<Meaning>
             _ => None,
         })?;
     strategy.clauses.iter().find_map(|c| match &c.kind {
-        ast::ClauseKind::Param { name: n, .. } | ast::ClauseKind::Let { name: n, .. }
+        ast::ClauseKind::Param { name: n, value } | ast::ClauseKind::Let { name: n, value }
             if n.node == name =>
         {
-            let (start, end) = (c.span.start as usize, c.span.end as usize);
+            // To the end of the value: a clause's span runs on over the comments after it.
+            let (start, end) = (c.span.start as usize, value.span.end as usize);
             Some(Meaning::Clause {
                 written: doc.text[start..end].to_string(),
                 doc: document::doc_comment(&doc.text, start),
