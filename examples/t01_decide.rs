@@ -5,11 +5,11 @@
 //!
 //! Expected output:
 //! ```text
-//! cycle 1: target 2 (new), test: Push(PushAction { unit: UnitId(2), max_length: 0.04, direction: Away, height: 0.02 })
-//! cycle 2: target 2 (kept), test: Push(PushAction { unit: UnitId(2), max_length: 0.04, direction: Away, height: 0.02 })
+//! cycle 1: target 2 (new), test: Push(PushAction { unit: UnitId(2), max_length: 0.04, direction: Away, height: 0.02, min_length: 0.015, angle: 0.0 })
+//! cycle 2: target 2 (kept), test: Push(PushAction { unit: UnitId(2), max_length: 0.04, direction: Away, height: 0.02, min_length: 0.015, angle: 0.0 })
 //! cycle 3: target 2 (kept), complete: Grasp(GraspAction { unit: UnitId(2), opening: 0.09 })
-//! cycle 4: target 1 (new), test: Push(PushAction { unit: UnitId(1), max_length: 0.04, direction: Away, height: 0.02 })
-//! cycle 5: target 1 (kept), test: Push(PushAction { unit: UnitId(1), max_length: 0.04, direction: Away, height: 0.02 })
+//! cycle 4: target 1 (new), test: Push(PushAction { unit: UnitId(1), max_length: 0.04, direction: Away, height: 0.02, min_length: 0.015, angle: 0.0 })
+//! cycle 5: target 1 (kept), test: Push(PushAction { unit: UnitId(1), max_length: 0.04, direction: Away, height: 0.02, min_length: 0.015, angle: 0.0 })
 //! cycle 6: target 1 (kept), complete: Grasp(GraspAction { unit: UnitId(1), opening: 0.09 })
 //! cycle 7: done
 //! ```

@@ -130,7 +130,7 @@ fn builtins_lists_the_registry_as_text_and_json() {
         .iter()
         .map(|o| o["name"].as_str().unwrap())
         .collect();
-    assert_eq!(options, ["max", "direction", "height"]);
+    assert_eq!(options, ["max", "direction", "height", "min", "angle"]);
     assert_eq!(
         json["queries"].as_array().unwrap().len(),
         pile::builtins::ATTRS.len()
