@@ -406,7 +406,7 @@ impl Checker {
         let defs: Vec<(&str, &str)> = self
             .modules
             .iter()
-            .filter_map(|m| m.path.map(|path| (path, m)))
+            .filter_map(|m| m.path.as_deref().map(|path| (path, m)))
             .flat_map(|(path, m)| m.own.iter().map(move |(n, _)| (path, n.as_str())))
             .collect();
         let found = match defs.iter().find(|(_, n)| *n == name) {

@@ -48,6 +48,28 @@ pub enum CheckError {
         help: Option<String>,
     },
 
+    #[error("cannot read module `{module}` ({file}): {message}")]
+    #[diagnostic(code(pile::check::unreadable_module))]
+    UnreadableModule {
+        module: String,
+        file: String,
+        message: String,
+        #[label("imported here")]
+        span: SourceSpan,
+    },
+
+    #[error("modules use each other in a cycle: {chain}")]
+    #[diagnostic(
+        code(pile::check::module_cycle),
+        help("move the definitions both need into a module that uses neither")
+    )]
+    ModuleCycle {
+        module: String,
+        chain: String,
+        #[label("this `use` closes the cycle back to {module}")]
+        span: SourceSpan,
+    },
+
     #[error("module `{module}` has no definition `{name}`")]
     #[diagnostic(code(pile::check::unknown_import))]
     UnknownImport {

@@ -6,13 +6,17 @@
 
 mod call;
 mod depth;
+mod docs;
 pub use depth::MAX_EVAL_DEPTH;
+pub use docs::{DefDoc, DocError, ModuleDoc, doc_comment, file_doc, module_doc};
 mod error;
 mod expr;
 mod help;
+mod load;
 mod overrides;
 mod perception;
 pub mod program;
+pub mod resolve;
 mod strategy;
 mod suggest;
 pub mod types;
@@ -26,6 +30,7 @@ pub use error::CheckError;
 pub(crate) use help::article;
 pub use overrides::parse_overrides;
 pub use program::Program;
+pub use resolve::{ModuleResolver, ModuleSource, ResolveError};
 pub use strategy::literal;
 pub use suggest::{closest, did_you_mean};
 
@@ -33,7 +38,7 @@ use crate::builtins;
 use crate::diagnostic::{Diagnostics, Located};
 use crate::source::{FileId, Sources, Span};
 use crate::stdlib;
-use crate::syntax::{self, ast};
+use crate::syntax::ast;
 use program::{FuncId, Function};
 use types::Type;
 
@@ -54,40 +59,37 @@ use types::Type;
 /// assert_eq!(program.strategies[0].name, "grab");
 /// ```
 pub fn check_source(name: &str, text: &str) -> Result<Program, Diagnostics> {
-    let mut sources = Sources::new();
-    let mut files = Vec::new();
-    for module in stdlib::MODULES {
-        files.push((
-            Some(module.path),
-            sources.add(module.file_name, module.text),
-        ));
-    }
-    let user = sources.add(name, text);
-    files.push((None, user));
+    check_file(name, text, &ModuleResolver::stdlib_only())
+}
 
-    let mut parsed = Vec::new();
-    let mut diagnostics = Diagnostics::default();
-    for (path, file) in files {
-        match syntax::parse_file(file, &sources.get(file).text) {
-            Ok(ast) => parsed.push((path, file, ast)),
-            Err(e) => diagnostics.items.push(Located::new(e, &sources, file)),
-        }
-    }
-    if !diagnostics.is_empty() {
-        return Err(diagnostics);
-    }
-    let mut checker = Checker::new(sources);
-    checker.load(&parsed);
-    let strategies = match parsed.last() {
-        Some((_, file, ast)) => checker.strategies(*file, checker.modules.len() - 1, ast),
-        None => Vec::new(),
-    };
+/// Parses and checks one strategy file with the modules its `use`s name, found through
+/// `resolver` (the stdlib, then the file's directory, `--lib` and `PILE_LIB`; see
+/// [`ModuleResolver`]). Errors in a module point into that module's file.
+pub fn check_file(
+    name: &str,
+    text: &str,
+    resolver: &ModuleResolver,
+) -> Result<Program, Diagnostics> {
+    let loaded = load::load(name, text, resolver)?;
+    let cycles = load::cycles(&loaded);
+    let load::Loaded {
+        sources,
+        files,
+        main,
+        by_path,
+        errors,
+    } = loaded;
+    let mut checker = Checker::new(sources, resolver.clone());
+    checker.errors.extend(errors);
+    checker.errors.extend(cycles);
+    checker.load(&files, by_path);
+    let strategies = checker.strategies(files[main].file, main, &files[main].ast);
     checker.finish(strategies)
 }
 
 /// One loaded file: a stdlib module or the user's file.
 struct Module {
-    path: Option<&'static str>,
+    path: Option<String>,
     file: FileId,
     /// Functions visible in the file: its own, imported, prelude.
     scope: HashMap<String, FuncId>,
@@ -118,12 +120,18 @@ pub(crate) struct Checker {
     /// How deep [`Checker::expr`] is nested right now.
     nesting: usize,
     errors: Vec<(FileId, CheckError)>,
+    /// Where modules are found, for the help of an unknown module.
+    resolver: ModuleResolver,
+    /// Which module each path names.
+    by_path: HashMap<String, usize>,
 }
 
 impl Checker {
-    fn new(sources: Sources) -> Checker {
+    fn new(sources: Sources, resolver: ModuleResolver) -> Checker {
         Checker {
             sources,
+            resolver,
+            by_path: HashMap::new(),
             modules: Vec::new(),
             defs: Vec::new(),
             functions: Vec::new(),
@@ -139,8 +147,9 @@ impl Checker {
     }
 
     /// Registers every file's definitions, resolves `use`s, then checks every `def`.
-    fn load(&mut self, parsed: &[(Option<&'static str>, FileId, ast::File)]) {
-        for (path, file, ast) in parsed {
+    fn load(&mut self, files: &[load::File], by_path: HashMap<String, usize>) {
+        self.by_path = by_path;
+        for load::File { path, file, ast } in files {
             let module = self.modules.len();
             let mut own: Vec<(String, FuncId)> = Vec::new();
             let mut first: HashMap<String, Span> = HashMap::new();
@@ -167,7 +176,7 @@ impl Checker {
                 own.push((name.clone(), id));
             }
             self.modules.push(Module {
-                path: *path,
+                path: path.clone(),
                 file: *file,
                 scope: own.iter().cloned().collect(),
                 own,
@@ -176,11 +185,11 @@ impl Checker {
         let prelude: Vec<(String, FuncId)> = self
             .modules
             .iter()
-            .find(|m| m.path == Some(stdlib::PRELUDE))
+            .find(|m| m.path.as_deref() == Some(stdlib::PRELUDE))
             .map(|m| m.own.clone())
             .unwrap_or_default();
-        for (index, (_, _, ast)) in parsed.iter().enumerate() {
-            if self.modules[index].path != Some(stdlib::PRELUDE) {
+        for (index, load::File { ast, .. }) in files.iter().enumerate() {
+            if self.modules[index].path.as_deref() != Some(stdlib::PRELUDE) {
                 for (name, id) in &prelude {
                     self.modules[index].scope.entry(name.clone()).or_insert(*id);
                 }
@@ -198,21 +207,10 @@ impl Checker {
 
     fn use_decl(&mut self, module: usize, decl: &ast::UseDecl) {
         let file = self.modules[module].file;
-        let path: Vec<&str> = decl.module.iter().map(|i| i.node.as_str()).collect();
-        let path = path.join(".");
-        let span = decl
-            .module
-            .iter()
-            .map(|i| i.span)
-            .reduce(Span::to)
-            .unwrap_or(decl.span);
-        let Some(target) = self
-            .modules
-            .iter()
-            .position(|m| m.path == Some(path.as_str()))
-        else {
-            let help = did_you_mean(&path, stdlib::MODULES.iter().map(|m| m.path))
-                .or_else(|| Some(format!("the modules are {}", stdlib::module_list())));
+        let path = load::module_path(decl);
+        let span = load::module_span(decl);
+        let Some(&target) = self.by_path.get(&path) else {
+            let help = load::unknown_module_help(&self.resolver, &path, decl);
             self.error(
                 file,
                 CheckError::UnknownModule {

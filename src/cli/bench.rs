@@ -61,11 +61,12 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     }
     let program = load(&args.strategy)?;
     let interp = interpreter(&program, &args.strategy, None, &args.set)?;
-    let scenes = if args.scenes.is_empty() {
+    let scenes: Vec<PathBuf> = if args.scenes.is_empty() {
         vec!["scenes/demo.toml".into(), "scenes/fig8a.toml".into()]
     } else {
         args.scenes.clone()
     };
+    let scenes = scenes.iter().map(|s| super::shipped::scene(s)).collect();
     let options = BenchOptions {
         scenes,
         repeats: args.repeats,

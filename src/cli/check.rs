@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use pile::check;
 
-use super::output::{read, render};
+use super::output::{render, resolver};
+use super::shipped;
 
 /// Output format.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -32,9 +33,10 @@ pub fn run(args: &Args) -> ExitCode {
     let mut json = Vec::new();
     for path in &args.files {
         let name = path.display().to_string();
-        let text = match read(path) {
-            Ok(text) => text,
+        let found = match shipped::strategy(path) {
+            Ok(found) => found,
             Err(e) => {
+                let e = format!("error: {e}");
                 failed = true;
                 match args.format {
                     Format::Text => eprintln!("{e}"),
@@ -45,7 +47,11 @@ pub fn run(args: &Args) -> ExitCode {
                 continue;
             }
         };
-        match (check::check_source(&name, &text), args.format) {
+        let resolver = resolver(&found.path);
+        match (
+            check::check_file(&found.name, &found.text, &resolver),
+            args.format,
+        ) {
             (Ok(program), Format::Text) => {
                 for s in &program.strategies {
                     println!("ok: {} ({})", s.name, program.sources.location(s.span));

@@ -9,6 +9,7 @@ use pile::perception::cli::{compare, parse_target};
 
 use super::output::{fail, print_or_fail, usage};
 use super::record::{self, TopicArgs};
+use super::shipped;
 
 /// `pile compare`'s arguments.
 #[derive(clap::Args)]
@@ -41,7 +42,7 @@ pub fn run(args: &Args) -> ExitCode {
     match (&args.after, args.before_frame, args.after_frame) {
         (None, Some(b), Some(a)) => match args.topics.options() {
             Ok(o) => record::print_or_fail(pile::recording::cli::compare(
-                &args.before,
+                &shipped::file(&args.before),
                 (b, a),
                 target,
                 &o,
@@ -49,7 +50,12 @@ pub fn run(args: &Args) -> ExitCode {
             )),
             Err(e) => fail(&e),
         },
-        (Some(after), None, None) => print_or_fail(compare(&args.before, after, target, args.json)),
+        (Some(after), None, None) => print_or_fail(compare(
+            &shipped::file(&args.before),
+            &shipped::file(after),
+            target,
+            args.json,
+        )),
         _ => usage(&"give two observation files, or one recording with --before N --after M"),
     }
 }

@@ -36,7 +36,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         .with_limits(Limits {
             steps: args.max_steps,
         });
-    let text = read(&args.context).map_err(|e| {
+    let text = read(&super::shipped::file(&args.context)).map_err(|e| {
         eprintln!("{e}");
         ExitCode::from(USAGE)
     })?;

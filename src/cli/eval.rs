@@ -101,7 +101,11 @@ pub fn run(args: &Args) -> ExitCode {
     };
     let options = EvalOptions {
         model,
-        scenes: args.scenes.clone(),
+        scenes: args
+            .scenes
+            .iter()
+            .map(|s| super::shipped::scene(s))
+            .collect(),
         seeds,
         jobs: args.jobs.unwrap_or_else(cores),
         max_cycles: args.max_cycles,

@@ -2,6 +2,7 @@
 //! `run(&Args) -> ExitCode`; what they share (diagnostics, exit codes, progress bars, files)
 //! is in [`output`].
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -12,6 +13,7 @@ mod check;
 mod compare;
 mod decide;
 mod demo;
+mod doc;
 mod eval;
 mod eval_merge;
 mod eval_report;
@@ -21,6 +23,7 @@ mod record;
 mod render;
 mod run;
 mod serve_sim;
+mod shipped;
 mod train;
 
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
@@ -29,6 +32,11 @@ mod train;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// A library directory that `use` searches for modules (`course.roomy` is
+    /// DIR/course/roomy.pile), after the strategy file's own directory and before `PILE_LIB`.
+    /// May be repeated.
+    #[arg(long = "lib", value_name = "DIR", global = true)]
+    lib: Vec<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -37,6 +45,9 @@ enum Command {
     Check(check::Args),
     /// List every query, function, action, symbol and perception module.
     Builtins(builtins::Args),
+    /// A module's definitions with their signatures and doc comments (`pile doc std.targets`,
+    /// `pile doc course.roomy --lib DIR`); without a module, every module `use` finds.
+    Doc(doc::Args),
     /// Build a scene's pile in the simulator and write rgb.png, depth.png and instances.png.
     Render(render::Args),
     /// Run a strategy on a simulated pile or a ROS 2 robot: the interaction loop, with its
@@ -63,9 +74,12 @@ enum Command {
 
 /// Parses the command line and runs the command.
 pub fn main() -> ExitCode {
-    match Cli::parse().command {
+    let cli = Cli::parse();
+    output::set_libs(cli.lib);
+    match cli.command {
         Command::Check(a) => check::run(&a),
         Command::Builtins(a) => builtins::run(&a),
+        Command::Doc(a) => doc::run(&a),
         Command::Render(a) => render::run(&a),
         Command::Run(a) => run::run(&a),
         Command::ServeSim(a) => serve_sim::run(&a),

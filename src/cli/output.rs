@@ -1,14 +1,16 @@
 //! What every command shares: loading and checking strategy files, rendering diagnostics,
 //! errors as exit codes, progress bars and written files.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use miette::{GraphicalReportHandler, GraphicalTheme};
 
-use pile::check::{self, Program};
+use pile::check::{self, ModuleResolver, Program};
 use pile::diagnostic::Diagnostics;
 use pile::eval::Interpreter;
+
+use super::shipped;
 
 /// Exit code of a command whose input is wrong (a file that cannot be read, a bad option).
 pub const USAGE: u8 = 2;
@@ -71,13 +73,29 @@ pub fn read(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("error: cannot read {}: {e}", path.display()))
 }
 
-/// A strategy file, checked; its diagnostics are printed when it does not check.
+/// The `--lib` directories of this run (set once by `main`).
+static LIBS: std::sync::OnceLock<Vec<PathBuf>> = std::sync::OnceLock::new();
+
+/// Records the `--lib` directories for every later [`resolver`].
+pub fn set_libs(libs: Vec<PathBuf>) {
+    let _ = LIBS.set(libs);
+}
+
+/// The `--lib` directories.
+pub fn libs() -> &'static [PathBuf] {
+    LIBS.get().map_or(&[], Vec::as_slice)
+}
+
+/// Where the `use`s of the strategy file `path` are found: its directory, `--lib`, `PILE_LIB`.
+pub fn resolver(path: &Path) -> ModuleResolver {
+    ModuleResolver::for_file(path, libs())
+}
+
+/// A strategy file (or a shipped strategy by name), checked with its modules; its
+/// diagnostics are printed when it does not check.
 pub fn load(path: &Path) -> Result<Program, ExitCode> {
-    let text = read(path).map_err(|e| {
-        eprintln!("{e}");
-        ExitCode::from(USAGE)
-    })?;
-    check::check_source(&path.display().to_string(), &text).map_err(|d| {
+    let found = shipped::strategy(path).map_err(|e| usage(&e))?;
+    check::check_file(&found.name, &found.text, &resolver(&found.path)).map_err(|d| {
         eprint!("{}", render(&d));
         ExitCode::FAILURE
     })

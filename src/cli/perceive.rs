@@ -26,16 +26,17 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> ExitCode {
-    if !pile::recording::cli::is_recording(&args.input) {
+    let input = super::shipped::file(&args.input);
+    if !pile::recording::cli::is_recording(&input) {
         return print_or_fail(pile::perception::cli::perceive(
-            &args.input,
+            &input,
             args.json,
             args.out.as_deref(),
         ));
     }
     match args.topics.options() {
         Ok(o) => record::print_or_fail(pile::recording::cli::perceive(
-            &args.input,
+            &input,
             args.frame,
             &o,
             args.json,

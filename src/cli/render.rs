@@ -22,7 +22,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> ExitCode {
     print_or_fail(
-        pile::robot::sim::render_command(&args.scene, args.seed, &args.out)
+        pile::robot::sim::render_command(&super::shipped::scene(&args.scene), args.seed, &args.out)
             .map(|report| report.to_string()),
     )
 }

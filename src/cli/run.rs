@@ -97,7 +97,7 @@ impl Backend {
 
 /// A scene file with `--seed` and `--downscale` applied.
 pub fn scene(path: &Path, seed: Option<u64>, scale: Option<u32>) -> Result<Scene, ExitCode> {
-    let mut scene = Scene::load(path).map_err(|e| fail(&e))?;
+    let mut scene = Scene::load(super::shipped::scene(path)).map_err(|e| fail(&e))?;
     if let Some(seed) = seed {
         scene.seed = seed;
     }

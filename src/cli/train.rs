@@ -94,6 +94,16 @@ fn try_run(args: &Args) -> Result<(), ExperimentError> {
     if !args.validation.is_empty() {
         options.validation = args.validation.clone();
     }
+    // The shipped defaults and relative paths work from any directory.
+    for list in [
+        &mut options.scenes,
+        &mut options.heaps,
+        &mut options.validation,
+    ] {
+        for path in list.iter_mut() {
+            *path = super::shipped::scene(path);
+        }
+    }
     if let Some(d) = args.downscale
         && ![1, 2, 4].contains(&d)
     {

@@ -250,3 +250,34 @@ pub fn render_diagnostics(diagnostics: &Diagnostics) -> String {
 pub fn program(name: &str, text: &str) -> pile::check::Program {
     pile::check::check_source(name, text).unwrap_or_else(|d| panic!("{}", render_diagnostics(&d)))
 }
+
+/// A fresh scratch directory for one test (under the system's temp dir).
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("pile-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// Writes `files` (relative path, text) under `dir`, creating directories.
+pub fn write_files(dir: &std::path::Path, files: &[(&str, &str)]) {
+    for (path, text) in files {
+        let path = dir.join(path);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+}
+
+/// Runs `pile` in directory `dir` with extra environment variables.
+pub fn pile_in(dir: &std::path::Path, args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_pile"));
+    command
+        .args(args)
+        .current_dir(dir)
+        .env("NO_COLOR", "1")
+        .env_remove("PILE_LIB");
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    command.output().expect("run pile")
+}
