@@ -19,6 +19,7 @@ mod eval_merge;
 mod eval_report;
 mod output;
 mod perceive;
+mod pile_test;
 mod record;
 mod render;
 mod run;
@@ -65,6 +66,9 @@ enum Command {
     Train(train::Args),
     /// Every strategy on every scene and seed: Table II, results files and figures.
     Eval(eval::Args),
+    /// Run graded tests (`*.test.toml`): decisions on contexts, trace snapshots, summary
+    /// bounds; `--accept` writes the snapshots.
+    Test(pile_test::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
     /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
@@ -89,6 +93,7 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Test(a) => pile_test::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }
