@@ -97,7 +97,15 @@ impl Backend {
 
 /// A scene file with `--seed` and `--downscale` applied.
 pub fn scene(path: &Path, seed: Option<u64>, scale: Option<u32>) -> Result<Scene, ExitCode> {
-    let mut scene = Scene::load(super::shipped::scene(path)).map_err(|e| fail(&e))?;
+    let found = super::shipped::scene(path);
+    let mut scene = Scene::load(&found).map_err(|e| {
+        if found.exists() {
+            fail(&e)
+        } else {
+            let names = super::shipped::scene_names();
+            fail(&format!("{e} (the shipped scenes, by name: {names})"))
+        }
+    })?;
     if let Some(seed) = seed {
         scene.seed = seed;
     }

@@ -59,7 +59,9 @@ pub fn strategy(arg: &Path) -> Result<StrategyText, String> {
         name: file.to_string(),
         text: text.to_string(),
     };
-    if bare(arg).is_some()
+    // A bare name, or a shipped path with no such file here: the embedded strategy (the
+    // names and text the docs show, whichever directory this is).
+    if (bare(arg).is_some() || !arg.exists())
         && let Some(found) = embedded(arg)
     {
         return Ok(builtin(found));
@@ -71,7 +73,6 @@ pub fn strategy(arg: &Path) -> Result<StrategyText, String> {
             path,
             text,
         }),
-        Err(_) if embedded(arg).is_some() => Ok(builtin(embedded(arg).expect("embedded"))),
         Err(e) => Err(format!(
             "cannot read {}: {e} (the shipped strategies, by name: {})",
             arg.display(),
@@ -91,6 +92,25 @@ pub fn scene(arg: &Path) -> PathBuf {
         }
     }
     file(arg)
+}
+
+/// The names of the shipped scenes (`scenes/*.toml` of the source tree), for messages.
+pub fn scene_names() -> String {
+    let dir = Path::new(SOURCE_TREE).join("scenes");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let p = e.path();
+            if p.extension()? != "toml" {
+                return None;
+            }
+            Some(p.file_stem()?.to_string_lossy().into_owned())
+        })
+        .collect();
+    names.sort();
+    names.join(", ")
 }
 
 /// An input file: `arg` when it exists (or is absolute), else the source tree's file at that
