@@ -109,3 +109,33 @@ fn a_file_of_your_own_wins_over_the_shipped_one() {
     let o = pile_in(&dir, &["check", "strategies/adaptive.pile"], &[]);
     assert!(text(&o).starts_with("ok: mine"), "{}", text(&o));
 }
+
+#[test]
+fn eval_patterns_the_shell_left_alone_match_the_shipped_files() {
+    let dir = scratch("paths-eval");
+    // What bash passes for `strategies/grasp_*.pile` where nothing matches: the pattern.
+    let o = pile_in(
+        &dir,
+        &[
+            "eval",
+            "--strategies",
+            "strategies/grasp_*.pile",
+            "--scenes",
+            "scenes/dem?.toml",
+            "--seeds",
+            "1",
+            "--max-cycles",
+            "1",
+            "--downscale",
+            "4",
+            "--jobs",
+            "1",
+            "--out",
+            "out",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let results = std::fs::read_to_string(dir.join("out/results.json")).unwrap();
+    assert!(results.contains("grasp_only"), "{results}");
+}

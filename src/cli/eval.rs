@@ -74,7 +74,13 @@ pub fn run(args: &Args) -> ExitCode {
         }
     };
     let mut programs: Vec<(PathBuf, Program)> = Vec::new();
-    for file in &args.strategies {
+    // Patterns and shipped paths typed outside the repository name the source tree's files.
+    let scenes = super::shipped::expand(&args.scenes);
+    let strategies: Vec<PathBuf> = super::shipped::expand(&args.strategies)
+        .iter()
+        .map(|p| super::shipped::file(p))
+        .collect();
+    for file in &strategies {
         match load(file) {
             Ok(p) => programs.push((file.clone(), p)),
             Err(code) => return code,
@@ -101,11 +107,7 @@ pub fn run(args: &Args) -> ExitCode {
     };
     let options = EvalOptions {
         model,
-        scenes: args
-            .scenes
-            .iter()
-            .map(|s| super::shipped::scene(s))
-            .collect(),
+        scenes: scenes.iter().map(|s| super::shipped::scene(s)).collect(),
         seeds,
         jobs: args.jobs.unwrap_or_else(cores),
         max_cycles: args.max_cycles,
@@ -117,14 +119,13 @@ pub fn run(args: &Args) -> ExitCode {
         .iter()
         .map(|i| i.strategy().name.as_str())
         .collect();
-    let evaluation =
-        match Evaluation::new(&args.strategies, &names, &options, args.model.as_deref()) {
-            Ok(e) => e,
-            Err(e) => return fail(&e),
-        };
+    let evaluation = match Evaluation::new(&strategies, &names, &options, args.model.as_deref()) {
+        Ok(e) => e,
+        Err(e) => return fail(&e),
+    };
     // Before any episode runs: no output of the evaluation may replace one of its inputs.
-    let mut inputs: Vec<&Path> = args.strategies.iter().map(PathBuf::as_path).collect();
-    inputs.extend(args.scenes.iter().map(PathBuf::as_path));
+    let mut inputs: Vec<&Path> = strategies.iter().map(PathBuf::as_path).collect();
+    inputs.extend(options.scenes.iter().map(PathBuf::as_path));
     inputs.extend(args.model.as_deref());
     let outputs = match args.shard {
         Some(_) => vec![out.join(JSON), out.join(MANIFEST)],

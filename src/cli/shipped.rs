@@ -127,3 +127,74 @@ pub fn file(arg: &Path) -> PathBuf {
         arg.to_path_buf()
     }
 }
+
+/// `args` with each pattern the shell left unexpanded (`strategies/*.pile` typed outside the
+/// repository) matched against the source tree; other arguments as they are.
+pub fn expand(args: &[PathBuf]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for arg in args {
+        let text = arg.to_string_lossy();
+        let pattern = arg.file_name().map(|n| n.to_string_lossy().into_owned());
+        match pattern {
+            Some(p) if !arg.exists() && !arg.is_absolute() && text.contains(['*', '?']) => {
+                let dir = Path::new(SOURCE_TREE).join(arg.parent().unwrap_or(Path::new("")));
+                let mut found: Vec<PathBuf> = std::fs::read_dir(&dir)
+                    .into_iter()
+                    .flatten()
+                    .flatten()
+                    .map(|e| e.path())
+                    .filter(|f| {
+                        f.file_name()
+                            .is_some_and(|n| wildcard(&p, &n.to_string_lossy()))
+                    })
+                    .collect();
+                found.sort();
+                if found.is_empty() {
+                    out.push(arg.clone());
+                }
+                out.extend(found);
+            }
+            _ => out.push(arg.clone()),
+        }
+    }
+    out
+}
+
+/// Whether `name` matches the shell pattern `pattern` (`*` and `?` only).
+fn wildcard(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    // matches[j]: pattern[..i] matches name[..j]
+    let mut matches = vec![false; n.len() + 1];
+    matches[0] = true;
+    for &c in &p {
+        let mut next = vec![false; n.len() + 1];
+        for j in 0..=n.len() {
+            next[j] = match c {
+                '*' => matches[j] || (j > 0 && next[j - 1]),
+                '?' => j > 0 && matches[j - 1],
+                c => j > 0 && matches[j - 1] && n[j - 1] == c,
+            };
+        }
+        matches = next;
+    }
+    matches[n.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wildcards() {
+        assert!(wildcard("*.pile", "adaptive.pile"));
+        assert!(wildcard("fig8?.toml", "fig8a.toml"));
+        assert!(!wildcard("fig8?.toml", "fig8.toml"));
+        assert!(!wildcard("*.pile", "adaptive.toml"));
+    }
+
+    #[test]
+    fn an_unexpanded_pattern_is_matched_in_the_source_tree() {
+        let found = expand(&[PathBuf::from("scenes/fig8?.toml")]);
+        assert_eq!(found.len(), 4, "{found:?}");
+    }
+}
