@@ -214,7 +214,8 @@ impl ModuleResolver {
             } else {
                 &root.dir
             };
-            collect(dir, &mut Vec::new(), &mut all);
+            let mut budget = MAX_VISITED;
+            collect(dir, &mut Vec::new(), &mut all, &mut budget);
         }
         all.dedup();
         all
@@ -233,23 +234,26 @@ impl ModuleResolver {
 /// Most modules [`ModuleResolver::available`] lists, and how deep it looks.
 const MAX_LISTED: usize = 500;
 const MAX_DEPTH: usize = 4;
+/// Most directory entries looked at per root (a root may be a large tree: help stays quick).
+const MAX_VISITED: usize = 20_000;
 
-fn collect(dir: &Path, prefix: &mut Vec<String>, out: &mut Vec<String>) {
+fn collect(dir: &Path, prefix: &mut Vec<String>, out: &mut Vec<String>, budget: &mut usize) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
-    let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
+    let mut entries: Vec<_> = entries.flatten().take(*budget).map(|e| e.path()).collect();
     entries.sort();
     for path in entries {
-        if out.len() >= MAX_LISTED {
+        if out.len() >= MAX_LISTED || *budget == 0 {
             return;
         }
+        *budget -= 1;
         let Some(name) = path.file_stem().and_then(|s| s.to_str()) else {
             continue;
         };
         if path.is_dir() && prefix.len() + 1 < MAX_DEPTH && is_name(name) {
             prefix.push(name.to_string());
-            collect(&path, prefix, out);
+            collect(&path, prefix, out, budget);
             prefix.pop();
         } else if path.extension().is_some_and(|e| e == "pile") && is_name(name) {
             let mut module = prefix.clone();
