@@ -17,15 +17,18 @@ mod doc;
 mod eval;
 mod eval_merge;
 mod eval_report;
+mod lsp;
 mod output;
 mod perceive;
 mod pile_test;
 mod record;
 mod render;
+mod replay;
 mod run;
 mod serve_sim;
 mod shipped;
 mod train;
+mod watch;
 
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
 #[derive(Parser)]
@@ -69,8 +72,14 @@ enum Command {
     /// Run graded tests (`*.test.toml`): decisions on contexts, trace snapshots, summary
     /// bounds; `--accept` writes the snapshots.
     Test(pile_test::Args),
+    /// The language server for editors: LSP on stdin and stdout (diagnostics, hover,
+    /// completion, go to definition).
+    Lsp(lsp::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
+    /// Decide every cycle of a trace again (its strategy, or another): the decisions that
+    /// differ, and why.
+    Replay(replay::Args),
     /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
     /// real clouds.
     Bench(bench::Args),
@@ -94,6 +103,8 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
         Command::Test(a) => pile_test::run(&a),
+        Command::Replay(a) => replay::run(&a),
+        Command::Lsp(a) => lsp::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

@@ -5,18 +5,24 @@
 //! back. The JSON form is versioned ([`FORMAT`], in the `start` event) and described field by
 //! field in `docs/trace.md`.
 
-use std::fmt::Write as _;
 use std::io::{self, Write};
 
 use serde::{Deserialize, Serialize};
 
+mod text;
+pub use text::{Text, render, render_explained};
+
 use super::observer::Observer;
+use super::reload::StrategySource;
 use super::summary::Summary;
+use crate::eval::{ContextSnapshot, Decision, Explanation};
 use crate::vocab::{Motion, Outcome, PerceptionKind, Topology, UnitId};
 
-/// The version of the JSON-lines trace format, recorded in every `start` event. Version 2:
-/// typed plans and target reasons, symbols as enums, ground truth of a grasp in `truth`.
-pub const FORMAT: u32 = 2;
+/// The version of the JSON-lines trace format, recorded in every `start` event. Version 3:
+/// the strategy's source in `start`, a `decide` event per decision (its context, decision and
+/// explanation), `reload` events. Version 2: typed plans and target reasons, symbols as
+/// enums, ground truth of a grasp in `truth`.
+pub const FORMAT: u32 = 3;
 
 /// A unit as the trace shows it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -158,6 +164,31 @@ pub enum Event {
         params: Vec<String>,
         /// Perception module.
         perception: PerceptionKind,
+        /// The strategy file (for `pile replay`).
+        source: StrategySource,
+    },
+    /// The strategy file changed, checked clean and runs from this cycle on
+    /// (`pile run --watch`).
+    Reload {
+        /// The first cycle it decides.
+        cycle: u32,
+        /// Strategy name.
+        strategy: String,
+        /// Param values, `name=value`.
+        params: Vec<String>,
+        /// The new file.
+        source: StrategySource,
+    },
+    /// The strategy decided, on this context (everything it can read), for these reasons.
+    Decide {
+        /// Cycle.
+        cycle: u32,
+        /// What the strategy read.
+        context: Box<ContextSnapshot>,
+        /// What it decided.
+        decision: Decision,
+        /// Why: every clause evaluated, part by part.
+        explanation: Explanation,
     },
     /// An observation was segmented.
     Observe {
@@ -273,184 +304,6 @@ impl<W: Write> Observer for JsonLines<W> {
     }
 }
 
-/// Readable text, one line per event (flushed after every event).
-pub struct Text<W: Write> {
-    out: W,
-}
-
-impl<W: Write> Text<W> {
-    /// Writes to `out`.
-    pub fn new(out: W) -> Text<W> {
-        Text { out }
-    }
-}
-
-impl<W: Write> Observer for Text<W> {
-    fn event(&mut self, event: &Event) -> io::Result<()> {
-        self.out.write_all(render(event).as_bytes())?;
-        self.out.flush()
-    }
-}
-
-/// The readable form of one event (ends in a newline).
-pub fn render(event: &Event) -> String {
-    let mut s = String::new();
-    match event {
-        Event::Start {
-            strategy,
-            scene,
-            seed,
-            params,
-            perception,
-            ..
-        } => {
-            let _ = write!(
-                s,
-                "start     strategy {strategy} on {scene}, seed {seed}, perception {perception}"
-            );
-            if !params.is_empty() {
-                let _ = write!(s, " ({})", params.join(", "));
-            }
-        }
-        Event::Observe { cycle, time, units } => {
-            let list: Vec<String> = units
-                .iter()
-                .map(|u| {
-                    format!(
-                        "{}: {:.1} cm2 {:.1} cm",
-                        u.id,
-                        u.area * 1e4,
-                        u.height * 100.0
-                    )
-                })
-                .collect();
-            let _ = write!(
-                s,
-                "{cycle:>4} observe   t={time:.1}s, {} units [{}]",
-                units.len(),
-                list.join("; ")
-            );
-        }
-        Event::Target {
-            cycle,
-            unit,
-            reason,
-            ..
-        } => {
-            let _ = match reason {
-                TargetReason::Kept { pushes, ratio } => write!(
-                    s,
-                    "{cycle:>4} target    unit {unit} kept: {pushes} pushes, ratio {ratio:.2}"
-                ),
-                TargetReason::Selected { area, units } => write!(
-                    s,
-                    "{cycle:>4} target    unit {unit} selected: {:.1} cm2 of {units} units",
-                    area * 1e4
-                ),
-            };
-        }
-        Event::Act {
-            cycle,
-            confident,
-            act,
-        } => {
-            let why = if *confident {
-                "confident"
-            } else {
-                "not confident"
-            };
-            let _ = write!(s, "{cycle:>4} act       {why}: ");
-            let _ = match act {
-                ActRow::Push(p) => write!(
-                    s,
-                    "push from ({:.3}, {:.3}) m toward {:.0} deg, {:.1} cm (target moves {:.1} cm) at {:.1} cm{}",
-                    p.start[0],
-                    p.start[1],
-                    p.direction_deg,
-                    p.length * 100.0,
-                    p.motion * 100.0,
-                    p.height * 100.0,
-                    if p.boxed_in {
-                        "; boxed in: from the freest side"
-                    } else {
-                        ""
-                    }
-                ),
-                ActRow::Grasp(g) => write!(
-                    s,
-                    "grasp at ({:.3}, {:.3}) m, closing along {:.0} deg, opening {:.1} cm (unit {:.1} cm wide)",
-                    g.center[0],
-                    g.center[1],
-                    g.yaw_deg,
-                    g.opening * 100.0,
-                    g.width * 100.0
-                ),
-                ActRow::Skip { unit, reason } => write!(
-                    s,
-                    "skip {reason}; unit {unit} is left out until the scene changes"
-                ),
-            };
-        }
-        Event::Evaluate {
-            cycle,
-            evaluation: e,
-        } => {
-            let _ = write!(s, "{cycle:>4} evaluate  {}", e.topology);
-            if let (Some(t), Some(r), Some(m)) = (e.translation, e.rotation_deg, e.match_fraction) {
-                let _ = write!(
-                    s,
-                    "; best of {} moved {:.1} cm, {r:.1} deg, match {m:.2}",
-                    e.candidates,
-                    t * 100.0
-                );
-            }
-            let _ = write!(
-                s,
-                "; {} motion; ratio {:.2}, cumulative {:.2}",
-                e.motion, e.ratio, e.cumulative_ratio
-            );
-        }
-        Event::Grasp {
-            cycle,
-            counted,
-            placement,
-            final_opening,
-            truth,
-        } => {
-            let verdict = if *placement {
-                "fingers closed: counted at its slot"
-            } else if *counted {
-                "counted"
-            } else {
-                "fingers closed: not counted"
-            };
-            let _ = write!(
-                s,
-                "{cycle:>4} grasp     {verdict} (opening {:.1} cm)",
-                final_opening * 100.0
-            );
-            if let Some(t) = truth {
-                let _ = write!(s, "; truth: {}", t.outcome.label());
-            }
-        }
-        Event::Lost { cycle, items } => {
-            let _ = write!(s, "{cycle:>4} lost      items {items:?}");
-        }
-        Event::Error { cycle, message, .. } => {
-            let _ = write!(s, "{cycle:>4} error     {}", message.trim_end());
-        }
-        Event::End { summary: m } => {
-            let _ = write!(
-                s,
-                "end       {}: counted {}/{} items, {} grasps, {} pushes, {:.0} s robot time",
-                m.end, m.counted, m.items, m.grasp_attempts, m.pushes, m.robot_seconds
-            );
-        }
-    }
-    s.push('\n');
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -497,26 +350,5 @@ mod tests {
                 .starts_with(r#"{"event":"target""#)
         );
         assert!(text.contains(r#""action":"skip""#), "{text}");
-    }
-
-    #[test]
-    fn text_is_one_line_per_event() {
-        let line = render(&Event::Act {
-            cycle: 12,
-            confident: false,
-            act: ActRow::Push(PushRow {
-                start: [0.1, -0.2],
-                contact: [0.11, -0.2],
-                direction_deg: 90.0,
-                length: 0.04,
-                motion: 0.03,
-                height: 0.02,
-                boxed_in: false,
-            }),
-        });
-        assert_eq!(
-            line,
-            "  12 act       not confident: push from (0.100, -0.200) m toward 90 deg, 4.0 cm (target moves 3.0 cm) at 2.0 cm\n"
-        );
     }
 }
