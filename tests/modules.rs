@@ -248,3 +248,29 @@ fn the_shipped_course_library_checks() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// The language server finds user modules the way `pile check` does (hover and go to
+/// definition of `use course.roomy...` open the module's file).
+#[cfg(feature = "lsp")]
+#[test]
+fn the_language_server_resolves_user_modules_through_the_same_resolver() {
+    let dir = scratch("mod-lsp");
+    write_files(
+        &dir,
+        &[
+            ("s.pile", STRATEGY),
+            ("course/roomy.pile", ROOMY),
+            ("course/measures.pile", MEASURES),
+        ],
+    );
+    let doc = dir.join("s.pile");
+    let found = pile::lsp::modules::resolve_module(Some(&doc), "course.roomy").expect("found");
+    assert_eq!(
+        found.path.as_deref(),
+        Some(dir.join("course/roomy.pile").as_path())
+    );
+    assert_eq!(found.text, ROOMY);
+    assert!(pile::lsp::modules::resolve_module(Some(&doc), "course.nothing").is_none());
+    let std = pile::lsp::modules::resolve_module(Some(&doc), "std.targets").expect("stdlib");
+    assert!(std.text.contains("smallest_footprint"));
+}
