@@ -2,6 +2,7 @@
 //! `run(&Args) -> ExitCode`; what they share (diagnostics, exit codes, progress bars, files)
 //! is in [`output`].
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -12,17 +13,20 @@ mod check;
 mod compare;
 mod decide;
 mod demo;
+mod doc;
 mod eval;
 mod eval_merge;
 mod eval_report;
 mod lsp;
 mod output;
 mod perceive;
+mod pile_test;
 mod record;
 mod render;
 mod replay;
 mod run;
 mod serve_sim;
+mod shipped;
 mod train;
 mod watch;
 
@@ -32,6 +36,11 @@ mod watch;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// A library directory that `use` searches for modules (`course.roomy` is
+    /// DIR/course/roomy.pile), after the strategy file's own directory and before `PILE_LIB`.
+    /// May be repeated.
+    #[arg(long = "lib", value_name = "DIR", global = true)]
+    lib: Vec<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -40,6 +49,9 @@ enum Command {
     Check(check::Args),
     /// List every query, function, action, symbol and perception module.
     Builtins(builtins::Args),
+    /// A module's definitions with their signatures and doc comments (`pile doc std.targets`,
+    /// `pile doc course.roomy --lib DIR`); without a module, every module `use` finds.
+    Doc(doc::Args),
     /// Build a scene's pile in the simulator and write rgb.png, depth.png and instances.png.
     Render(render::Args),
     /// Run a strategy on a simulated pile or a ROS 2 robot: the interaction loop, with its
@@ -57,6 +69,9 @@ enum Command {
     Train(train::Args),
     /// Every strategy on every scene and seed: Table II, results files and figures.
     Eval(eval::Args),
+    /// Run graded tests (`*.test.toml`): decisions on contexts, trace snapshots, summary
+    /// bounds; `--accept` writes the snapshots.
+    Test(pile_test::Args),
     /// The language server for editors: LSP on stdin and stdout (diagnostics, hover,
     /// completion, go to definition).
     Lsp(lsp::Args),
@@ -72,9 +87,12 @@ enum Command {
 
 /// Parses the command line and runs the command.
 pub fn main() -> ExitCode {
-    match Cli::parse().command {
+    let cli = Cli::parse();
+    output::set_libs(cli.lib);
+    match cli.command {
         Command::Check(a) => check::run(&a),
         Command::Builtins(a) => builtins::run(&a),
+        Command::Doc(a) => doc::run(&a),
         Command::Render(a) => render::run(&a),
         Command::Run(a) => run::run(&a),
         Command::ServeSim(a) => serve_sim::run(&a),
@@ -84,6 +102,7 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Test(a) => pile_test::run(&a),
         Command::Replay(a) => replay::run(&a),
         Command::Lsp(a) => lsp::run(&a),
         Command::Bench(a) => bench::run(&a),

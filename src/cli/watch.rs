@@ -59,7 +59,8 @@ impl Reloader for FileWatch {
             return None;
         }
         self.seen = h;
-        let program = match check::check_source(&self.path.display().to_string(), &text) {
+        let resolver = super::output::resolver(&self.path);
+        let program = match check::check_file(&self.path.display().to_string(), &text, &resolver) {
             Ok(p) => p,
             Err(d) => {
                 eprint!("{}", render(&d));

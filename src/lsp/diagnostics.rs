@@ -14,7 +14,8 @@ use crate::diagnostic::Located;
 /// Every diagnostic `pile check` gives the document's text (none when it checks).
 pub fn diagnostics(doc: &Document) -> Vec<Diagnostic> {
     let name = doc.name();
-    let Err(found) = check::check_source(&name, &doc.text) else {
+    let resolver = super::modules::resolver(doc.path.as_deref());
+    let Err(found) = check::check_file(&name, &doc.text, &resolver) else {
         return Vec::new();
     };
     let index = LineIndex::new(&doc.text);

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use lsp_types::Uri;
 
+use crate::check;
 use crate::stdlib;
 
 /// A module's text and the file an editor can open for it.
@@ -18,17 +19,30 @@ pub struct ModuleSource {
     pub text: String,
 }
 
-/// The module imported as `module` (`std.targets`) by the strategy at `document`.
-///
-/// Today: the embedded standard library (`src/stdlib.rs`); `document` is where a resolver of
-/// user modules (looked up from the strategy's directory) would start.
+/// The module imported as `module` (`std.targets`, `course.roomy`) by the strategy at
+/// `document`: the embedded standard library, else the user module that
+/// [`check::ModuleResolver`] finds from the document's directory and `PILE_LIB` (as
+/// `pile check` does).
 pub fn resolve_module(document: Option<&Path>, module: &str) -> Option<ModuleSource> {
-    let _ = document;
-    let found = stdlib::MODULES.iter().find(|m| m.path == module)?;
+    if let Some(found) = stdlib::MODULES.iter().find(|m| m.path == module) {
+        return Some(ModuleSource {
+            path: stdlib_file(found),
+            text: found.text.to_string(),
+        });
+    }
+    let found = resolver(document).resolve(module).ok()?;
     Some(ModuleSource {
-        path: stdlib_file(found),
+        path: found.file,
         text: found.text.to_string(),
     })
+}
+
+/// Where the `use`s of the document at `document` are found.
+pub fn resolver(document: Option<&Path>) -> check::ModuleResolver {
+    match document {
+        Some(path) => check::ModuleResolver::for_file(path, &[]),
+        None => check::ModuleResolver::for_libs(&[]),
+    }
 }
 
 /// The stdlib lives inside the binary; an editor opens files. So each module is written
