@@ -363,6 +363,7 @@ fn item6_a_failed_episode_is_recorded_and_the_others_finish() {
         model: None,
         out: Some(out.clone()),
         shard: None,
+        reports: false,
     };
     let results = eval::run_all(&[interp], &options, &|_| {}).expect("the evaluation finishes");
     assert_eq!(results.episodes.len(), 2);

@@ -47,6 +47,10 @@ pub struct Args {
     /// arrangements and a shard.json, for `pile eval merge`.
     #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
     shard: Option<Shard>,
+    /// Also write every episode's HTML report (as `pile run --report`) into `OUT/reports/`,
+    /// with `OUT/reports/index.html` linking them.
+    #[arg(long)]
+    reports: bool,
     /// Output directory: table2.md, results.csv, results.json, figures, traces.
     #[arg(long, required = true)]
     out: Option<PathBuf>,
@@ -108,6 +112,7 @@ pub fn run(args: &Args) -> ExitCode {
         downscale: args.downscale,
         out: Some(out.clone()),
         shard: args.shard,
+        reports: args.reports,
     };
     let names: Vec<&str> = interpreters
         .iter()
@@ -167,6 +172,15 @@ fn try_eval(
     });
     progress.finish_and_clear();
     let results = results?;
+    if options.reports {
+        // The episodes of this run (of this shard, with --shard), each linked to its report.
+        let path = out.join("reports").join("index.html");
+        pile::output::write_atomic(
+            &path,
+            pile::report::index::html(&results.episodes).as_bytes(),
+            &[],
+        )?;
+    }
     // An empty shard's sum is -0.0, which would print as "-0.0 s".
     let wall: f64 = 0.0 + results.episodes.iter().map(|e| e.wall_seconds).sum::<f64>();
     let timing = format!(

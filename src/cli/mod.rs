@@ -17,6 +17,7 @@ mod eval_merge;
 mod eval_report;
 mod output;
 mod perceive;
+mod pictures;
 mod record;
 mod render;
 mod run;

@@ -8,15 +8,15 @@ use std::process::ExitCode;
 use pile::experiment::Scoring;
 use pile::framework::trace::render as render_event;
 use pile::framework::{
-    DEFAULT_MAX_CYCLES, EpisodeOptions, Event, JsonLines, Observer, Observers, Perceived, Planned,
-    Timings, run_episode,
+    DEFAULT_MAX_CYCLES, EpisodeOptions, Event, JsonLines, Observer, Observers, Timings, run_episode,
 };
 use pile::robot::Robot;
 use pile::robot::ros2::{Ros2Config, Ros2Robot};
 use pile::robot::sim::{Scene, SimRobot};
-use pile::vocab::{EndReason, UnitId};
+use pile::vocab::EndReason;
 
 use super::output::{downscale, exit, fail, interpreter, load};
+use super::pictures::Pictures;
 use super::record;
 
 /// Which robot `pile run` drives.
@@ -59,6 +59,10 @@ pub struct Args {
     /// Write a picture of every decision and of the final scene here.
     #[arg(long)]
     pub images: Option<PathBuf>,
+    /// Write the episode as one self-contained HTML page: the settled pile, a timeline of
+    /// cycles (pictures, captions, evidence), the ratio plot and the summary.
+    #[arg(long, value_name = "FILE.html")]
+    pub report: Option<PathBuf>,
     /// A progress bar instead of the readable trace.
     #[arg(long)]
     pub quiet: bool,
@@ -185,24 +189,6 @@ impl Observer for Console {
     }
 }
 
-/// Writes a picture of every decision: the units tinted, the target in red, the push or
-/// grasp drawn.
-struct Pictures {
-    dir: PathBuf,
-    error: Option<String>,
-}
-
-impl Observer for Pictures {
-    fn decided(&mut self, cycle: u32, view: &Perceived, target: UnitId, plan: &Planned) {
-        let path = self.dir.join(format!("cycle_{cycle:03}.png"));
-        let picture =
-            pile::framework::pictures::decision(&view.observation, &view.scene, target, plan);
-        if let Err(e) = pile::output::save_png(&path, &picture, &[]) {
-            self.error.get_or_insert(format!("{}: {e}", path.display()));
-        }
-    }
-}
-
 /// `pile run --json`: the summary's deterministic keys, then the wall-clock seconds per
 /// stage in their own object (they alone differ between two runs of one episode).
 #[derive(serde::Serialize)]
@@ -266,10 +252,14 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         Some(dir) => {
             pile::output::check_target(&dir.join("final.png"), &inputs).map_err(|e| fail(&e))?;
             std::fs::create_dir_all(dir).map_err(|e| fail(&format!("{}: {e}", dir.display())))?;
-            Some(Pictures {
-                dir: dir.clone(),
-                error: None,
-            })
+            Some(Pictures::new(dir.clone()))
+        }
+        None => None,
+    };
+    let mut report = match &args.report {
+        Some(path) => {
+            pile::output::check_target(path, &inputs).map_err(|e| fail(&e))?;
+            Some(pile::report::Report::default())
         }
         None => None,
     };
@@ -282,6 +272,9 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
     let mut observers = Observers::new(vec![&mut scoring, &mut timings, &mut console]);
     if let Some(p) = &mut pictures {
         observers = observers.with(p);
+    }
+    if let Some(r) = &mut report {
+        observers = observers.with(r);
     }
     if let Some(r) = &mut recording {
         observers = observers.with(r);
@@ -299,6 +292,9 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
         if let Some(last) = &result.last_observation {
             let path = p.dir.join("final.png");
             let picture = pile::framework::pictures::units(&last.observation, &last.scene);
+            let caption = [format!("the final scene: {} units", last.scene.units.len())];
+            let picture =
+                pile::framework::pictures::annotated(&picture, &last.scene, None, &caption);
             if let Err(e) = pile::output::save_png(&path, &picture, &[]) {
                 eprintln!("warning: {}: {e}", path.display());
             }
@@ -309,6 +305,14 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
                 eprintln!("warning: {}: {e}", path.display());
             }
         }
+    }
+    if let (Some(r), Some(path)) = (&report, &args.report) {
+        let arrangement = match &mut backend {
+            Backend::Sim(robot) => Some(robot.render_arrangement()),
+            Backend::Ros2(_) => None,
+        };
+        r.write(path, arrangement.as_ref(), &inputs)
+            .map_err(|e| fail(&e))?;
     }
     let s = &result.summary;
     if args.json {

@@ -36,6 +36,9 @@ pub struct EvalOptions {
     pub out: Option<PathBuf>,
     /// Only this slice of the episode list (`pile eval --shard K/N`; see `shard`).
     pub shard: Option<super::shard::Shard>,
+    /// Also write each episode's HTML report into `reports/` below `out`
+    /// (`pile eval --reports`; see [`crate::report`]). Reports change no result.
+    pub reports: bool,
 }
 
 /// One episode's scored result, as `results.json` holds it.
@@ -204,7 +207,8 @@ pub fn run_all(
     }
     let scenes = super::load_scenes(&options.scenes)?;
     if let Some(out) = &options.out {
-        for dir in ["traces", "arrangements"] {
+        let reports = options.reports.then_some("reports");
+        for dir in ["traces", "arrangements"].into_iter().chain(reports) {
             let d = out.join(dir);
             std::fs::create_dir_all(&d).map_err(|e| ExperimentError::io(&d, e))?;
         }
@@ -267,9 +271,12 @@ pub fn run_one(
     let stem = format!("{strategy}-{scene_name}-{seed}");
     let mut scoring = Scoring::default();
     let mut timings = Timings::default();
+    let mut report =
+        (options.reports && options.out.is_some()).then(crate::report::Report::default);
     let mut watch = Watch {
         scoring: &mut scoring,
         timings: &mut timings,
+        report: report.as_mut(),
     };
     let result = match &options.out {
         Some(out) => {
@@ -300,7 +307,12 @@ pub fn run_one(
     };
     if let Some(out) = &options.out {
         let path = out.join("arrangements").join(format!("{stem}.png"));
-        crate::output::save_png(&path, &robot.render_arrangement(), &[])?;
+        let arrangement = robot.render_arrangement();
+        crate::output::save_png(&path, &arrangement, &[])?;
+        if let Some(report) = &report {
+            let name = crate::report::index::file_name(&strategy, &scene_name, seed);
+            report.write(&out.join("reports").join(name), Some(&arrangement), &[])?;
+        }
     }
     Ok(EpisodeRecord {
         strategy,
@@ -315,10 +327,11 @@ pub fn run_one(
     })
 }
 
-/// The observers of every episode: scoring and the wall time per stage.
+/// The observers of every episode: scoring, the wall time per stage, and the report.
 struct Watch<'a> {
     scoring: &'a mut Scoring,
     timings: &'a mut Timings,
+    report: Option<&'a mut crate::report::Report>,
 }
 
 fn run(
@@ -331,6 +344,9 @@ fn run(
 ) -> std::io::Result<crate::framework::EpisodeResult> {
     // Scoring first: the trace sink then sees the grasps' truth and the lost items.
     let mut observers = Observers::new(vec![&mut *watch.scoring, &mut *watch.timings, sink]);
+    if let Some(report) = watch.report.as_deref_mut() {
+        observers = observers.with(report);
+    }
     run_episode(interp, robot, options, scene, &mut observers)
 }
 

@@ -3,7 +3,6 @@
 //! spread over seeds.
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -13,21 +12,7 @@ use super::report::Spread;
 use super::train::Curve;
 use crate::perception::LikelihoodModel;
 
-/// The one font of every figure, embedded (DejaVu Sans, `assets/fonts/`).
-const FONT: &str = "sans-serif";
-
-fn register_font() -> Result<(), String> {
-    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
-    DONE.get_or_init(|| {
-        plotters::style::register_font(
-            FONT,
-            FontStyle::Normal,
-            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
-        )
-        .map_err(|_| "the embedded font is not a valid TrueType font".to_string())
-    })
-    .clone()
-}
+use crate::font::{FONT, register as register_font};
 
 /// Colours of the series, in order (colour-blind friendly, Wong 2011).
 const PALETTE: [RGBColor; 6] = [
