@@ -103,3 +103,25 @@ pub fn why(c: &Cycle, threshold: Option<&(String, f64)>) -> String {
     }
     parts.join("; ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_params(params: &[&str]) -> Timeline {
+        Timeline {
+            params: params.iter().map(|p| p.to_string()).collect(),
+            ..Timeline::default()
+        }
+    }
+
+    #[test]
+    fn the_threshold_is_the_ratio_param_else_a_threshold_param_else_none() {
+        let t = with_params(&["min_pushes=2", "ratio=6", "max_pushes=10"]);
+        assert_eq!(threshold(&t), Some(("ratio".into(), 6.0)));
+        let t = with_params(&["ratio_threshold=4.5", "min_pushes=2"]);
+        assert_eq!(threshold(&t), Some(("ratio_threshold".into(), 4.5)));
+        let t = with_params(&["pushes_before_grasp=2", "max_pushes=10"]);
+        assert_eq!(threshold(&t), None);
+    }
+}

@@ -201,3 +201,72 @@ pub fn ratio_series(timeline: &Timeline) -> Vec<RatioSeries> {
     series.retain(|s| !s.points.is_empty());
     series
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vocab::{Motion, Topology};
+
+    fn evaluate(cycle: u32, cumulative_ratio: f64) -> Event {
+        Event::Evaluate {
+            cycle,
+            evaluation: EvaluationRow {
+                topology: Topology::Matched,
+                matched_unit: Some(UnitId(1)),
+                translation: Some(0.02),
+                rotation_deg: Some(1.0),
+                match_fraction: Some(0.9),
+                candidates: 3,
+                motion: Motion::Large,
+                ratio: 2.0,
+                cumulative_ratio,
+            },
+        }
+    }
+
+    fn target(cycle: u32, unit: u32, kept: bool) -> Event {
+        let reason = if kept {
+            TargetReason::Kept {
+                pushes: 1,
+                ratio: 2.0,
+            }
+        } else {
+            TargetReason::Selected {
+                area: 0.002,
+                units: 3,
+            }
+        };
+        Event::Target {
+            cycle,
+            unit: UnitId(unit),
+            kept,
+            reason,
+        }
+    }
+
+    #[test]
+    fn every_selection_starts_a_new_ratio_series() {
+        let mut t = Timeline::default();
+        for e in [
+            target(1, 4, false),
+            evaluate(1, 2.0),
+            target(2, 5, true),
+            evaluate(2, 7.0),
+            target(3, 2, false),
+            evaluate(3, 0.5),
+        ] {
+            t.event(&e);
+        }
+        assert_eq!(t.cycles.len(), 3);
+        let s = ratio_series(&t);
+        assert_eq!(s.len(), 2);
+        assert_eq!(
+            (s[0].unit, s[0].points.clone()),
+            (UnitId(4), vec![(1, 2.0), (2, 7.0)])
+        );
+        assert_eq!(
+            (s[1].unit, s[1].points.clone()),
+            (UnitId(2), vec![(3, 0.5)])
+        );
+    }
+}
