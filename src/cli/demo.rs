@@ -1,4 +1,5 @@
-//! `pile demo`: the adaptive strategy on scenes/demo.toml, with its pictures and trace.
+//! `pile demo`: the adaptive strategy on scenes/demo.toml, with its pictures, trace and
+//! HTML report.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,7 +12,7 @@ pub struct Args {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Where the pictures and the trace go.
+    /// Where the pictures, the trace and the report (`report.html`) go.
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
 }
@@ -27,6 +28,7 @@ struct AsRun {
 pub fn run(args: &Args) -> ExitCode {
     let out = args.out.display().to_string();
     let trace = args.out.join("trace.jsonl").display().to_string();
+    let report = args.out.join("report.html").display().to_string();
     let seed = args.seed.to_string();
     // Every other setting is `pile run`'s default.
     let run = AsRun::parse_from([
@@ -39,6 +41,8 @@ pub fn run(args: &Args) -> ExitCode {
         &trace,
         "--images",
         &out,
+        "--report",
+        &report,
     ]);
     super::run::run(&run.run)
 }

@@ -39,16 +39,18 @@ pub fn image_of(obs: &Observation) -> RgbImage {
     RgbImage::from_fn(w, h, |u, v| Rgb(obs.rgb[obs.index(u, v)]))
 }
 
-/// The mean pixel of a unit's mask.
+/// Where a unit's label goes: centred over the mask's columns, just above its top row (so
+/// that the label does not hide a small unit).
 fn label_point(unit: &SpatialUnit, width: u32) -> Option<(i32, i32)> {
     let n = unit.cloud.pixels.len() as f64;
-    if n == 0.0 {
-        return None;
-    }
-    let (su, sv) = unit.cloud.pixels.iter().fold((0.0, 0.0), |(a, b), &p| {
-        (a + f64::from(p % width), b + f64::from(p / width))
-    });
-    Some(((su / n) as i32, (sv / n) as i32))
+    let top = unit.cloud.pixels.iter().map(|&p| p / width).min()?;
+    let su: f64 = unit
+        .cloud
+        .pixels
+        .iter()
+        .map(|&p| f64::from(p % width))
+        .sum();
+    Some(((su / n) as i32, top as i32))
 }
 
 /// Every unit outlined in its colour with its id; `target`, if any, thick and haloed.
@@ -76,7 +78,8 @@ pub fn outlined(obs: &Observation, scene: &SceneState, target: Option<UnitId>) -
             };
             let size = if Some(u.id) == target { 16 } else { 14 };
             let (bw, bh) = draw::text_size(&label, size);
-            let at = (x - bw as i32 / 2, y - bh as i32 / 2);
+            let above = y - bh as i32 - 5;
+            let at = (x - bw as i32 / 2, if above >= 0 { above } else { y + 5 });
             draw::text(&mut img, at, &label, size, draw::ink_on(c), Some(c));
         }
     }

@@ -36,7 +36,7 @@
       ["motion class", e.motion],
       ["candidate transforms", e.candidates],
       ["ratio of this push", fmt(e.ratio, 3)],
-      ["cumulative ratio", fmt(e.cumulative_ratio, 3)],
+      ["cumulative ratio after it", fmt(e.cumulative_ratio, 3)],
     ];
     for (const [k, v] of rows) {
       const tr = document.createElement("tr");

@@ -84,9 +84,9 @@ pub fn svg(series: &[RatioSeries], threshold: Option<&(String, f64)>, cycles: u3
         let yy = y(*t);
         let _ = write!(
             s,
-            r##"<line id="threshold" x1="{LEFT}" x2="{}" y1="{yy:.1}" y2="{yy:.1}" stroke="#c00" stroke-width="1.5" stroke-dasharray="6 4"/><text x="{}" y="{:.1}" font-size="11" fill="#c00" text-anchor="end">threshold {name} = {t}</text>"##,
+            r##"<line id="threshold" x1="{LEFT}" x2="{}" y1="{yy:.1}" y2="{yy:.1}" stroke="#c00" stroke-width="1.5" stroke-dasharray="6 4"/><text x="{}" y="{:.1}" font-size="11" fill="#c00">threshold {name} = {t}</text>"##,
             W - RIGHT,
-            W - RIGHT - 4.0,
+            LEFT + 4.0,
             yy - 4.0
         );
     }
