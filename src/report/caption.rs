@@ -54,12 +54,12 @@ pub fn why(c: &Cycle, threshold: Option<&(String, f64)>) -> String {
     let mut parts = Vec::new();
     if let Some(t) = &c.target {
         parts.push(match t.reason {
-            TargetReason::Kept { pushes, ratio } => format!(
+            TargetReason::Kept { pushes, ratio, .. } => format!(
                 "unit {} kept as the target ({pushes} push{} so far, cumulative ratio {ratio:.2})",
                 t.unit,
                 if pushes == 1 { "" } else { "es" }
             ),
-            TargetReason::Selected { area, units } => format!(
+            TargetReason::Selected { area, units, .. } => format!(
                 "unit {} selected among {units} units ({:.1} cm²)",
                 t.unit,
                 area * 1e4
