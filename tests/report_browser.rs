@@ -210,4 +210,39 @@ fn eval_writes_a_report_per_episode_and_an_index() {
         assert!(page.contains(r#"id="timeline-data""#));
         assert!(page.contains(&format!("adaptive on demo, seed {seed}")));
     }
+    // Sharded: each shard writes its episodes' reports; the merge copies them and indexes all.
+    let shards: Vec<PathBuf> = (1..=2).map(|k| dir.join(format!("shard{k}"))).collect();
+    for (k, shard) in shards.iter().enumerate() {
+        ok(&pile(&[
+            "eval",
+            "--strategies",
+            "strategies/adaptive.pile",
+            "--scenes",
+            "scenes/demo.toml",
+            "--seeds",
+            "1..2",
+            "--max-cycles",
+            "2",
+            "--jobs",
+            "1",
+            "--reports",
+            "--shard",
+            &format!("{}/2", k + 1),
+            "--out",
+            shard.to_str().unwrap(),
+        ]));
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["eval", "merge"];
+    args.extend(shards.iter().map(|s| s.to_str().unwrap()));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    ok(&pile(&args));
+    let index = std::fs::read_to_string(merged.join("reports/index.html")).unwrap();
+    for seed in [1, 2] {
+        let name = format!("adaptive-demo-{seed}.html");
+        assert!(index.contains(&format!(r#"href="{name}""#)), "{index}");
+        let page = std::fs::read(merged.join("reports").join(&name)).unwrap();
+        let shard = std::fs::read(shards[seed as usize - 1].join("reports").join(&name)).unwrap();
+        assert_eq!(page, shard, "{name}");
+    }
 }

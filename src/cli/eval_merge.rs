@@ -1,6 +1,6 @@
 //! `pile eval merge DIR... --out DIR`: the shards of one `pile eval --shard K/N` evaluation
 //! put together into the report of one unsharded run (Table II, results files, figures,
-//! traces and arrangements).
+//! traces and arrangements, and their HTML reports when they wrote them).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -52,6 +52,7 @@ fn try_merge(args: &Args) -> Result<(), ExperimentError> {
         pile::output::check_target(&path, &inputs)?;
     }
     copy_episode_files(&merged, out)?;
+    copy_reports(&merged, out)?;
     // A merged directory is a whole evaluation, not a shard.
     let manifest = out.join(MANIFEST);
     if manifest.exists() {
@@ -89,6 +90,33 @@ fn copy_episode_files(merged: &Merged, out: &Path) -> Result<(), ExperimentError
             };
             pile::output::write_atomic(to, &bytes, &[from])?;
         }
+    }
+    Ok(())
+}
+
+/// The episodes' HTML reports (`pile eval --shard K/N --reports`), copied from their shards,
+/// and an index of the whole evaluation; nothing when no shard wrote reports.
+fn copy_reports(merged: &Merged, out: &Path) -> Result<(), ExperimentError> {
+    let mut any = false;
+    for (e, dir) in merged.results.episodes.iter().zip(&merged.sources) {
+        let name = pile::report::index::file_name(&e.strategy, &e.scene, e.seed);
+        let from = dir.join("reports").join(&name);
+        match std::fs::read(&from) {
+            Ok(bytes) => {
+                pile::output::write_atomic(&out.join("reports").join(name), &bytes, &[&from])?;
+                any = true;
+            }
+            Err(err) if err.kind() == std::io::ErrorKind::NotFound => {}
+            Err(err) => return Err(ExperimentError::io(&from, err)),
+        }
+    }
+    if any {
+        let index = pile::report::index::html(&merged.results.episodes);
+        pile::output::write_atomic(
+            &out.join("reports").join("index.html"),
+            index.as_bytes(),
+            &[],
+        )?;
     }
     Ok(())
 }
