@@ -1,8 +1,11 @@
 //! Drawing primitives on an RGB image: thick lines, unit outlines from pixel masks, and text
-//! in the embedded font (through plotters' bitmap backend on the image's own buffer).
+//! in the embedded font (laid out and rasterised with `ab_glyph`: plotters' bitmap text puts
+//! every glyph's top on one line, so that a full stop floats at mid height).
 
+use std::sync::OnceLock;
+
+use ab_glyph::{Font as _, FontRef, PxScale, ScaleFont as _};
 use image::{Rgb, RgbImage};
-use plotters::prelude::*;
 
 /// Paints a square of half-width `r` around `(x, y)`, clipped to the image.
 fn dab(img: &mut RgbImage, x: i64, y: i64, r: i64, color: [u8; 3]) {
@@ -77,8 +80,47 @@ pub fn ink_on(background: [u8; 3]) -> [u8; 3] {
     }
 }
 
+/// The embedded font, parsed once.
+fn font() -> Option<&'static FontRef<'static>> {
+    static FONT: OnceLock<Option<FontRef<'static>>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(crate::font::DEJAVU_SANS).ok())
+        .as_ref()
+}
+
+/// Lays `s` out at `size` px from the pen position (x, baseline); calls `ink` for every
+/// covered pixel with its coverage, and gives the advance width and the line height.
+fn layout(
+    s: &str,
+    size: u32,
+    origin: (f32, f32),
+    mut ink: impl FnMut(i32, i32, f32),
+) -> (u32, u32) {
+    let Some(font) = font() else {
+        return (0, 0);
+    };
+    let scaled = font.as_scaled(PxScale::from(size as f32));
+    let (mut x, mut last) = (origin.0, None);
+    for ch in s.chars() {
+        let id = scaled.glyph_id(ch);
+        if let Some(prev) = last {
+            x += scaled.kern(prev, id);
+        }
+        let glyph = id.with_scale_and_position(size as f32, ab_glyph::point(x, origin.1));
+        if let Some(outlined) = font.outline_glyph(glyph) {
+            let b = outlined.px_bounds();
+            outlined
+                .draw(|gx, gy, c| ink(b.min.x as i32 + gx as i32, b.min.y as i32 + gy as i32, c));
+        }
+        x += scaled.h_advance(id);
+        last = Some(id);
+    }
+    let height = (scaled.ascent() - scaled.descent()).ceil() as u32;
+    ((x - origin.0).ceil() as u32, height)
+}
+
 /// Text of `size` px with its top-left corner at `at`, in `color`, on a filled box of
-/// `background` when given. Returns the box's size. Without a usable font, draws nothing.
+/// `background` when given (padded by 2 px). Returns the box's size. Glyphs sit on one
+/// baseline, kerned, anti-aliased into the picture. Without a usable font, draws nothing.
 pub fn text(
     img: &mut RgbImage,
     at: (i32, i32),
@@ -87,44 +129,35 @@ pub fn text(
     color: [u8; 3],
     background: Option<[u8; 3]>,
 ) -> (u32, u32) {
-    if crate::font::register().is_err() {
+    let (bw, bh) = text_size(s, size);
+    if bw == 0 {
         return (0, 0);
     }
-    let (w, h) = img.dimensions();
-    let root = BitMapBackend::with_buffer(img, (w, h)).into_drawing_area();
-    let font = (crate::font::FONT, f64::from(size)).into_font();
-    let (tw, th) = root
-        .estimate_text_size(s, &TextStyle::from(font.clone()))
-        .unwrap_or((0, size));
-    let pad = 2;
-    let (bw, bh) = (tw + 2 * pad, th + 2 * pad);
-    if let Some([r, g, b]) = background {
-        let _ = root.draw(&Rectangle::new(
-            [at, (at.0 + bw as i32, at.1 + bh as i32)],
-            RGBColor(r, g, b).filled(),
-        ));
+    if let Some(bg) = background {
+        for v in at.1..at.1 + bh as i32 {
+            for u in at.0..at.0 + bw as i32 {
+                if u >= 0 && v >= 0 && (u as u32) < img.width() && (v as u32) < img.height() {
+                    img.put_pixel(u as u32, v as u32, Rgb(bg));
+                }
+            }
+        }
     }
-    let [r, g, b] = color;
-    let style = font.color(&RGBColor(r, g, b));
-    let _ = root.draw(&Text::new(
-        s.to_string(),
-        (at.0 + pad as i32, at.1 + pad as i32),
-        style,
-    ));
-    let _ = root.present();
+    let ascent = font().map_or(0.0, |f| f.as_scaled(PxScale::from(size as f32)).ascent());
+    let origin = (at.0 as f32 + 2.0, at.1 as f32 + 2.0 + ascent);
+    let (w, h) = img.dimensions();
+    layout(s, size, origin, |u, v, c| {
+        if u >= 0 && v >= 0 && (u as u32) < w && (v as u32) < h {
+            let px = img.get_pixel_mut(u as u32, v as u32);
+            for (channel, &ink) in px.0.iter_mut().zip(&color) {
+                *channel = (f32::from(*channel) * (1.0 - c) + f32::from(ink) * c).round() as u8;
+            }
+        }
+    });
     (bw, bh)
 }
 
-/// The size `text` would draw `s` at.
+/// The size `text` would draw `s` at (with its padding).
 pub fn text_size(s: &str, size: u32) -> (u32, u32) {
-    if crate::font::register().is_err() {
-        return (0, 0);
-    }
-    let mut probe = RgbImage::new(1, 1);
-    let root = BitMapBackend::with_buffer(&mut probe, (1, 1)).into_drawing_area();
-    let font = (crate::font::FONT, f64::from(size)).into_font();
-    let (tw, th) = root
-        .estimate_text_size(s, &TextStyle::from(font.clone()))
-        .unwrap_or((0, size));
-    (tw + 4, th + 4)
+    let (w, h) = layout(s, size, (0.0, 0.0), |_, _, _| {});
+    if w == 0 { (0, 0) } else { (w + 4, h + 4) }
 }
