@@ -30,6 +30,8 @@ pub mod eval;
 pub mod experiment;
 pub mod font;
 pub mod framework;
+#[cfg(feature = "lsp")]
+pub mod lsp;
 pub mod observation;
 pub mod output;
 pub mod perception;

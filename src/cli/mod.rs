@@ -15,14 +15,17 @@ mod demo;
 mod eval;
 mod eval_merge;
 mod eval_report;
+mod lsp;
 mod output;
 mod perceive;
 mod pictures;
 mod record;
 mod render;
+mod replay;
 mod run;
 mod serve_sim;
 mod train;
+mod watch;
 
 /// Interactive singulation of objects from a pile: strategies, checks and runs.
 #[derive(Parser)]
@@ -55,8 +58,14 @@ enum Command {
     Train(train::Args),
     /// Every strategy on every scene and seed: Table II, results files and figures.
     Eval(eval::Args),
+    /// The language server for editors: LSP on stdin and stdout (diagnostics, hover,
+    /// completion, go to definition).
+    Lsp(lsp::Args),
     /// Evaluate one decision of a strategy on a context snapshot (JSON).
     Decide(decide::Args),
+    /// Decide every cycle of a trace again (its strategy, or another): the decisions that
+    /// differ, and why.
+    Replay(replay::Args),
     /// The standard benchmark: per-stage wall-time medians on the shipped scenes and the
     /// real clouds.
     Bench(bench::Args),
@@ -76,6 +85,8 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Decide(a) => decide::run(&a),
+        Command::Replay(a) => replay::run(&a),
+        Command::Lsp(a) => lsp::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }
