@@ -28,6 +28,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod eval;
 pub mod experiment;
+pub mod font;
 pub mod framework;
 #[cfg(feature = "lsp")]
 pub mod lsp;
@@ -36,6 +37,7 @@ pub mod output;
 pub mod perception;
 pub mod planning;
 pub mod recording;
+pub mod report;
 pub mod robot;
 pub mod source;
 pub mod stdlib;

@@ -20,6 +20,7 @@ mod eval_report;
 mod lsp;
 mod output;
 mod perceive;
+mod pictures;
 mod pile_test;
 mod record;
 mod render;
