@@ -139,6 +139,8 @@ fn the_report_steps_through_its_timeline_in_chromium() {
             caption.contains("push unit") || caption.contains("grasp unit"),
             "{caption}"
         );
+        // The decision explained clause by clause, from the trace's `decide` event.
+        assert!(caption.contains("incomplete when: true"), "{caption}");
         assert!(s["frame_complete"].as_bool().unwrap() && s["frame_width"].as_u64() > Some(0));
         assert!(s["unit_rows"].as_u64() > Some(0), "the legend lists units");
     }

@@ -73,6 +73,9 @@
     $("caption-cycle").textContent = "Cycle " + f.record.cycle + " (t = " + fmt(f.record.time, 1) + " s): ";
     $("caption-decision").textContent = f.decision;
     $("caption-why").textContent = f.why;
+    const explained = $("explained");
+    explained.textContent = (f.record.explained || []).join("\n");
+    explained.hidden = explained.textContent === "";
     evidence(f);
     units(f);
     const other = $("other");

@@ -137,7 +137,7 @@ pub fn html(p: &Page<'_>) -> String {
     h.push_str(
         r#"<h2>Timeline</h2><div id="controls"><button id="prev" type="button">◀ previous</button><input id="slider" type="range" min="0" max="0" value="0" aria-label="cycle"><button id="next" type="button">next ▶</button><span id="position"></span></div>
 <p class="hint">Keys: ← → one cycle, Page Up / Page Down ten, Home / End. Each unit is outlined in its own colour with its id; the target is outlined thick in white and black; a push is the white arrow, a grasp the white closing line with the fingers at its ends.</p>
-<div id="caption"><span id="caption-cycle"></span><span id="caption-decision" class="decision"></span><br><span id="caption-why"></span></div>
+<div id="caption"><span id="caption-cycle"></span><span id="caption-decision" class="decision"></span><br><span id="caption-why"></span><pre id="explained" class="explained" title="every clause the strategy evaluated, and each part of its condition"></pre></div>
 <div class="row"><figure><img id="frame" class="picture" alt="the cycle's observation"></figure><div id="side"><h2>Evidence of the push</h2><table><tbody id="evidence"></tbody></table><h2>Units (legend)</h2><table><thead><tr><th></th><th>id</th><th>area, cm²</th><th>height, cm</th></tr></thead><tbody id="units"></tbody></table><pre id="other" class="other" hidden></pre></div></div>"#,
     );
     let _ = write!(

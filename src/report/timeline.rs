@@ -49,6 +49,9 @@ pub struct Cycle {
     pub lost: Vec<u32>,
     /// The error that ended the episode in this cycle.
     pub error: Option<String>,
+    /// The decision explained clause by clause (`pile run --explain`'s lines), from the
+    /// cycle's last `decide` event.
+    pub explained: Vec<String>,
     /// Events of this cycle the report does not know, as the trace writes them.
     pub other: Vec<serde_json::Value>,
 }
@@ -151,6 +154,11 @@ impl Timeline {
                 self.at(*cycle).error = Some(message.trim_end().to_string())
             }
             Event::End { summary, .. } => self.summary = Some(summary.clone()),
+            // The context the strategy read is left out: the units and evidence are shown
+            // from their own events.
+            Event::Decide {
+                cycle, explanation, ..
+            } => self.at(*cycle).explained = explanation.lines(""),
             #[allow(unreachable_patterns)]
             other => self.unknown(other),
         }
