@@ -84,7 +84,7 @@ fn unknown_names_say_what_is_shipped() {
     assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o)
-            .contains("the shipped strategies, by name: grasp_only, fixed, adaptive, shape_based"),
+            .contains("the shipped strategies, by name: grasp_only, fixed, adaptive, shape_based, split_then_confirm, split_or_test"),
         "{}",
         text(&o)
     );

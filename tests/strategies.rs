@@ -18,6 +18,9 @@ fn unit(id: u32, area_cm2: f64, pushes: u32, ratio: f64) -> UnitSnapshot {
         clearance: Some(0.02),
         pushes,
         ratio: Some(ratio),
+        // A convex unit of one height: what a perceived single item shows.
+        neck: Some(0.1),
+        step: Some(0.0),
         ..UnitSnapshot::default()
     }
 }
@@ -284,5 +287,27 @@ fn shape_based_decides_like_adaptive() {
             (expected, expected),
             "{pushes} pushes, ratio {ratio}, last {action}"
         );
+    }
+}
+
+#[test]
+fn split_then_confirm_pushes_along_the_joint_of_a_unit_that_looks_like_two() {
+    // Unit 1 has a neck (two items touching); unit 2 looks like one item.
+    let ctx = r#"{"units": [
+        {"id": 1, "area": 0.003, "neck": 0.7, "step": 0.0, "pushes": 1},
+        {"id": 2, "area": 0.004, "neck": 0.1, "step": 0.001, "pushes": 0}],
+        "last_target": 1,
+        "last": {"action": "push", "matched": true, "topology": "matched"}}"#;
+    let ctx: ContextSnapshot = serde_json::from_str(ctx).unwrap();
+    let d = decide(pile::strategies::SPLIT_THEN_CONFIRM, "split_then_confirm", &ctx);
+    let push = match act(d).3 {
+        pile::eval::Action::Push(p) => p,
+        other => panic!("a push, got {other:?}"),
+    };
+    assert_eq!(push.direction, pile::eval::Direction::Joint);
+    let d = decide(pile::strategies::SPLIT_OR_TEST, "split_or_test", &ctx);
+    match act(d).3 {
+        pile::eval::Action::Push(p) => assert_eq!(p.direction, pile::eval::Direction::Joint),
+        other => panic!("a push, got {other:?}"),
     }
 }
