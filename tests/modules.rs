@@ -274,3 +274,36 @@ fn the_language_server_resolves_user_modules_through_the_same_resolver() {
     let std = pile::lsp::modules::resolve_module(Some(&doc), "std.targets").expect("stdlib");
     assert!(std.text.contains("smallest_footprint"));
 }
+
+#[test]
+fn replay_finds_the_modules_of_the_recorded_strategy() {
+    let dir = scratch("mod-replay");
+    write_files(
+        &dir,
+        &[
+            ("s.pile", STRATEGY),
+            ("course/roomy.pile", ROOMY),
+            ("course/measures.pile", MEASURES),
+        ],
+    );
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.toml");
+    let scene = scene.to_str().unwrap();
+    let run = [
+        "run",
+        "s.pile",
+        "--scene",
+        scene,
+        "--seed",
+        "1",
+        "--max-cycles",
+        "3",
+        "--quiet",
+        "--trace",
+        "t.jsonl",
+    ];
+    let o = pile_in(&dir, &run, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = pile_in(&dir, &["replay", "t.jsonl"], &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("0 of "), "{}", stderr(&o));
+}

@@ -299,7 +299,11 @@ fn split_then_confirm_pushes_along_the_joint_of_a_unit_that_looks_like_two() {
         "last_target": 1,
         "last": {"action": "push", "matched": true, "topology": "matched"}}"#;
     let ctx: ContextSnapshot = serde_json::from_str(ctx).unwrap();
-    let d = decide(pile::strategies::SPLIT_THEN_CONFIRM, "split_then_confirm", &ctx);
+    let d = decide(
+        pile::strategies::SPLIT_THEN_CONFIRM,
+        "split_then_confirm",
+        &ctx,
+    );
     let push = match act(d).3 {
         pile::eval::Action::Push(p) => p,
         other => panic!("a push, got {other:?}"),

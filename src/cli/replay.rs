@@ -46,7 +46,7 @@ fn try_run(args: &Args) -> Result<ExitCode, ExitCode> {
             .strategies
             .iter()
             .map(|s| {
-                s.program().map_err(|d| {
+                s.program(super::output::libs()).map_err(|d| {
                     eprint!("{}", render(&d));
                     fail(&format!(
                         "{}: the recorded strategy {} does not check",

@@ -23,9 +23,13 @@ pub struct RecordedStrategy {
 }
 
 impl RecordedStrategy {
-    /// The program of the recorded file, checked again.
-    pub fn program(&self) -> Result<Program, Diagnostics> {
-        check::check_source(&self.source.file, &self.source.text)
+    /// The program of the recorded file, checked again; its `use`d modules are found as
+    /// when it ran (beside the recorded file, as seen from here, then in `libs` and
+    /// `PILE_LIB`).
+    pub fn program(&self, libs: &[std::path::PathBuf]) -> Result<Program, Diagnostics> {
+        let resolver =
+            check::ModuleResolver::for_file(std::path::Path::new(&self.source.file), libs);
+        check::check_file(&self.source.file, &self.source.text, &resolver)
     }
 
     /// The recorded param values for `strategy` (the same file's, checked again).
