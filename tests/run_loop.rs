@@ -108,7 +108,7 @@ fn replay_reproduces(file: &str, events: &[Event]) {
     let programs: Vec<_> = recorded
         .strategies
         .iter()
-        .map(|s| s.program().unwrap())
+        .map(|s| s.program(&[]).unwrap())
         .collect();
     let interps: Vec<Interpreter> = recorded
         .strategies
