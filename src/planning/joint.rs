@@ -16,6 +16,8 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use nalgebra::{Point2, Point3, Vector2};
 
+use crate::perception::units::convex_hull;
+
 /// Height-map cell size, metres.
 pub const CELL: f64 = 0.005;
 /// Line directions tried, evenly over half a turn.
@@ -162,7 +164,7 @@ impl HeightMap {
             .into_iter()
             .map(|((i, j), z)| ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL, z))
             .collect();
-        let hull = convex_hull(&cells);
+        let hull = convex_hull(cells.iter().map(|c| Point2::new(c.0, c.1)).collect());
         HeightMap {
             cells,
             occupied,
@@ -191,38 +193,6 @@ impl HeightMap {
 
 fn cell_of(x: f64, y: f64) -> (i64, i64) {
     ((x / CELL).floor() as i64, (y / CELL).floor() as i64)
-}
-
-/// The convex hull of the cell centres (Andrew's monotone chain), counter-clockwise.
-fn convex_hull(cells: &[(f64, f64, f64)]) -> Vec<Point2<f64>> {
-    let mut pts: Vec<Point2<f64>> = cells.iter().map(|c| Point2::new(c.0, c.1)).collect();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: Point2<f64>, a: Point2<f64>, b: Point2<f64>| {
-        (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
-    };
-    let mut hull: Vec<Point2<f64>> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let ordered: Box<dyn Iterator<Item = &Point2<f64>>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
-        for &p in ordered {
-            while hull.len() >= start + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 /// Where the line `{p : p . normal = offset}` enters and leaves the convex polygon `hull`,
