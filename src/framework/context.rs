@@ -8,8 +8,7 @@ use nalgebra::Point2;
 use crate::builtins::{HistoryAttr, LastAttr, UnitAttr};
 use crate::eval::{ContextSnapshot, DecisionContext, UnitSnapshot, Value};
 use crate::perception::SceneState;
-use crate::planning::geometry::moments;
-use crate::planning::{Footprint, Joint, weakest_joint};
+use crate::planning::{Footprint, Joint, principal_axes, weakest_joint};
 use crate::vocab::UnitId;
 
 use super::geometry::footprint;
@@ -17,20 +16,10 @@ use super::state::LoopState;
 
 /// Extents of a footprint along and across its principal axis: (length, width).
 fn extents(f: &Footprint) -> (f64, f64) {
-    let Some(m) = moments(&f.polygon) else {
+    let Some((a, b)) = principal_axes(f) else {
         return (0.0, 0.0);
     };
-    let eigen = nalgebra::SymmetricEigen::new(m.covariance);
-    let major = if eigen.eigenvalues[0] >= eigen.eigenvalues[1] {
-        0
-    } else {
-        1
-    };
-    let (a, b) = (
-        eigen.eigenvectors.column(major),
-        eigen.eigenvectors.column(1 - major),
-    );
-    let span = |axis: nalgebra::VectorView2<f64>| {
+    let span = |axis: nalgebra::Vector2<f64>| {
         let d: Vec<f64> = f
             .polygon
             .iter()

@@ -3,6 +3,7 @@
 
 use nalgebra::{Point2, Point3, Vector2};
 
+use super::aim::lines;
 use super::geometry::{Bounds, Footprint};
 use super::push::{Heights, MIN_PUSH, PushPlan, PushPlanner, Surroundings};
 use crate::eval::{Direction, PushAction, UnitId};
@@ -150,4 +151,22 @@ fn no_mode_pushes_out_of_the_workspace() {
         assert!(table().contains(moved, 0.01), "{direction:?}: {p:?}");
         assert!(table().contains(p.end(), 0.0), "{direction:?}: {p:?}");
     }
+}
+
+#[test]
+fn the_named_lines_follow_the_axes_the_pile_centre_and_the_angle() {
+    let bar = Footprint::rectangle(Point2::new(0.1, 0.0), 0.02, 0.10);
+    let along = lines(&bar, &push(Direction::Along), Point2::origin());
+    assert_eq!(along.len(), 2);
+    assert!(along[0].direction.y.abs() > 0.99, "{along:?}");
+    let across = lines(&bar, &push(Direction::Across), Point2::origin());
+    assert!(across[0].direction.x.abs() > 0.99, "{across:?}");
+    let unit = Footprint::rectangle(Point2::new(0.1, 0.0), 0.03, 0.03);
+    let out = lines(&unit, &push(Direction::Outward), Point2::origin());
+    assert!((out[0].direction.x - 1.0).abs() < 1e-9);
+    let mut at = push(Direction::Angle);
+    at.angle = std::f64::consts::FRAC_PI_2;
+    assert!((lines(&unit, &at, Point2::origin())[0].direction.y - 1.0).abs() < 1e-9);
+    assert!(lines(&unit, &push(Direction::Outward), Point2::new(0.1, 0.0)).is_empty());
+    assert!(lines(&unit, &push(Direction::Away), Point2::origin()).is_empty());
 }
