@@ -4,27 +4,9 @@
 
 mod common;
 
-fn blocks(path: &str) -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut out = Vec::new();
-    let mut current: Option<(String, String)> = None;
-    for line in text.lines() {
-        match (&mut current, line.trim_start().strip_prefix("```")) {
-            (None, Some(tag)) => current = Some((tag.trim().to_string(), String::new())),
-            (Some(_), Some(_)) => out.push(current.take().unwrap()),
-            (Some((_, body)), None) => {
-                body.push_str(line);
-                body.push('\n');
-            }
-            (None, None) => {}
-        }
-    }
-    out
-}
-
 #[test]
 fn language_reference_examples() {
-    let all = blocks("docs/language.md");
+    let all = common::fenced_blocks("docs/language.md");
     let mut checked = 0;
     for (i, (tag, body)) in all.iter().enumerate() {
         let name = format!("docs/language.md block {i}");
@@ -48,7 +30,7 @@ fn language_reference_examples() {
 
 #[test]
 fn readme_examples() {
-    let all = blocks("README.md");
+    let all = common::fenced_blocks("README.md");
     let pile_blocks: Vec<_> = all.iter().filter(|(tag, _)| tag == "pile").collect();
     assert!(!pile_blocks.is_empty());
     for (i, (_, body)) in pile_blocks.iter().enumerate() {

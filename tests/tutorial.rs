@@ -234,20 +234,7 @@ fn graders_fail_on_the_starting_files_and_pass_on_the_solutions() {
 
 /// The ```pile and ```pile-error blocks of a page, by tag.
 fn pile_blocks(page: &Path) -> Vec<(String, String)> {
-    let text = std::fs::read_to_string(page).unwrap();
-    let mut out = Vec::new();
-    let mut current: Option<(String, String)> = None;
-    for line in text.lines() {
-        match (&mut current, line.trim_start().strip_prefix("```")) {
-            (None, Some(tag)) => current = Some((tag.trim().to_string(), String::new())),
-            (Some(_), Some(_)) => out.push(current.take().unwrap()),
-            (Some((_, body)), None) => {
-                body.push_str(line);
-                body.push('\n');
-            }
-            (None, None) => {}
-        }
-    }
+    let mut out = common::fenced_blocks(page);
     out.retain(|(tag, _)| tag == "pile" || tag == "pile-error");
     out
 }

@@ -15,6 +15,25 @@ pub fn pile(args: &[&str]) -> std::process::Output {
         .expect("run pile")
 }
 
+/// The fenced code blocks of a Markdown file, as (info string, body), in order.
+pub fn fenced_blocks(path: impl AsRef<std::path::Path>) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut out = Vec::new();
+    let mut current: Option<(String, String)> = None;
+    for line in text.lines() {
+        match (&mut current, line.trim_start().strip_prefix("```")) {
+            (None, Some(tag)) => current = Some((tag.trim().to_string(), String::new())),
+            (Some(_), Some(_)) => out.push(current.take().unwrap()),
+            (Some((_, body)), None) => {
+                body.push_str(line);
+                body.push('\n');
+            }
+            (None, None) => {}
+        }
+    }
+    out
+}
+
 /// The standard output of a run that must have succeeded (else its output, in the panic).
 pub fn ok(o: &std::process::Output) -> String {
     assert!(
