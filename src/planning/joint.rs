@@ -12,8 +12,6 @@
 //! likely still: two items seldom have the same height. Lines that leave less than
 //! [`MIN_PART`] of the cells on either side are not joints.
 
-use std::collections::{BTreeMap, BTreeSet};
-
 use nalgebra::{Point2, Point3, Vector2};
 
 use crate::perception::units::convex_hull;
@@ -24,6 +22,8 @@ pub const CELL: f64 = 0.005;
 pub const DIRECTIONS: usize = 12;
 /// The smaller side of a joint holds at least this fraction of the unit's cells.
 pub const MIN_PART: f64 = 0.1;
+/// Most cells of a unit's height map (2,000 x 2,000: a footprint 10 m across).
+const MAX_GRID: usize = 4_000_000;
 /// How far either side of the line the height step looks, metres.
 const STEP_BAND: f64 = 0.015;
 /// A height step this fraction of the unit's height counts as much as a fully narrow line.
@@ -57,9 +57,9 @@ impl Joint {
 }
 
 /// The weakest joint of a unit with these points (table frame, z up from the table), or
-/// `None` when it has too few cells to cut (fewer than ten).
+/// `None` when it has too few cells to cut (fewer than ten) or spans more than 10 m.
 pub fn weakest_joint(points: &[Point3<f64>]) -> Option<Joint> {
-    let map = HeightMap::new(points);
+    let map = HeightMap::new(points)?;
     if map.cells.len() < 10 {
         return None;
     }
@@ -141,35 +141,84 @@ fn weakest_across(map: &HeightMap, along: Vector2<f64>, height: f64) -> Option<J
 
 /// The unit's occupied cells and their convex hull.
 struct HeightMap {
-    /// (centre x, centre y, top height), in cell order.
+    /// (centre x, centre y, top height), in cell order (x index, then y index).
     cells: Vec<(f64, f64, f64)>,
-    /// Occupied cell indices.
-    occupied: BTreeSet<(i64, i64)>,
+    /// Occupied cells.
+    occupied: Grid,
     /// Convex hull of the cell centres.
     hull: Vec<Point2<f64>>,
 }
 
+/// Which cells of the footprint's bounding box hold a point: a dense grid, since the neck
+/// test looks up every sample of every line (a `BTreeSet` of cells made the joint search
+/// most of the decide stage, about 3 ms a cycle on fig8a; issue 14).
+struct Grid {
+    /// The first cell's indices.
+    origin: (i64, i64),
+    /// Cells along x and y.
+    size: (usize, usize),
+    /// Top height of each cell, x index major; `None` when empty.
+    top: Vec<Option<f64>>,
+}
+
+impl Grid {
+    fn index(&self, (i, j): (i64, i64)) -> Option<usize> {
+        let (di, dj) = (i.checked_sub(self.origin.0)?, j.checked_sub(self.origin.1)?);
+        let (di, dj) = (usize::try_from(di).ok()?, usize::try_from(dj).ok()?);
+        (di < self.size.0 && dj < self.size.1).then(|| di * self.size.1 + dj)
+    }
+
+    fn contains(&self, cell: (i64, i64)) -> bool {
+        self.index(cell).is_some_and(|k| self.top[k].is_some())
+    }
+}
+
 impl HeightMap {
-    fn new(points: &[Point3<f64>]) -> HeightMap {
-        let mut top: BTreeMap<(i64, i64), f64> = BTreeMap::new();
-        for p in points
+    /// `None` when the points span more than [`MAX_GRID`] cells (no unit does: segmentation
+    /// bounds a unit at 60 cm, 120 x 120 cells).
+    fn new(points: &[Point3<f64>]) -> Option<HeightMap> {
+        let cells: Vec<((i64, i64), f64)> = points
             .iter()
             .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
-        {
-            let z = top.entry(cell_of(p.x, p.y)).or_insert(p.z);
-            *z = z.max(p.z);
+            .map(|p| (cell_of(p.x, p.y), p.z))
+            .collect();
+        let (lo, hi) = cells.iter().fold(
+            ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN)),
+            |(lo, hi), &((i, j), _)| ((lo.0.min(i), lo.1.min(j)), (hi.0.max(i), hi.1.max(j))),
+        );
+        let span = |a: i64, b: i64| usize::try_from(b.checked_sub(a)?.checked_add(1)?).ok();
+        let size = if cells.is_empty() {
+            (0, 0)
+        } else {
+            (span(lo.0, hi.0)?, span(lo.1, hi.1)?)
+        };
+        if size.0.checked_mul(size.1)? > MAX_GRID {
+            return None;
         }
-        let occupied = top.keys().copied().collect();
-        let cells: Vec<_> = top
-            .into_iter()
-            .map(|((i, j), z)| ((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL, z))
+        let mut occupied = Grid {
+            origin: lo,
+            size,
+            top: vec![None; size.0 * size.1],
+        };
+        for (cell, z) in cells {
+            let k = occupied.index(cell)?;
+            let top = occupied.top[k].get_or_insert(z);
+            *top = top.max(z);
+        }
+        let cells: Vec<_> = (0..occupied.top.len())
+            .filter_map(|k| {
+                let z = occupied.top[k]?;
+                let i = lo.0 + (k / size.1) as i64;
+                let j = lo.1 + (k % size.1) as i64;
+                Some(((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL, z))
+            })
             .collect();
         let hull = convex_hull(cells.iter().map(|c| Point2::new(c.0, c.1)).collect());
-        HeightMap {
+        Some(HeightMap {
             cells,
             occupied,
             hull,
-        }
+        })
     }
 
     /// The line `{p : p . normal = offset}`: the share of its chord through the hull that
@@ -184,7 +233,7 @@ impl HeightMap {
             .filter(|&k| {
                 let t = a + (k as f64 + 0.5) * (b - a) / samples as f64;
                 let p = normal * offset + along * t;
-                !self.occupied.contains(&cell_of(p.x, p.y))
+                !self.occupied.contains(cell_of(p.x, p.y))
             })
             .count();
         (empty as f64 / samples as f64, point)
