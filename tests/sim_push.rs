@@ -1,5 +1,6 @@
 //! Pushes: a commanded 3 cm push moves an isolated box 2-4 cm; a push off the table loses
-//! the item; the workspace guard refuses pushes that leave the workspace.
+//! the item; the workspace guard refuses pushes that leave the workspace; the descent starts
+//! just above the items within reach.
 
 use std::path::Path;
 
@@ -191,4 +192,23 @@ fn a_unit_pushed_into_a_much_larger_one_is_a_merge() {
     // The same push away from the pair is a matched motion.
     let topology = topology_of_push(-0.014, -1.0, 0.04);
     assert!(matches!(topology, Topology::Matched { .. }), "{topology:?}");
+}
+
+#[test]
+fn a_push_descends_from_just_above_the_items_within_reach() {
+    use rapier3d::prelude::Vector;
+    let mut r = one_box();
+    let w = r.world_mut();
+    let top = w.top(ItemId(0));
+    assert!((top - 0.04).abs() < 2e-3, "the box is 4 cm tall: {top}");
+    // Beside the box (within the palm's reach): 1 cm above its top.
+    let beside = w.clear_above(Vector::new(-0.046, 0.0, 0.015), 0.015);
+    assert!((beside - (top + 0.01)).abs() < 1e-6, "{beside}");
+    // Far from every item: 2 cm above the push, not the 12 cm of free space it descended.
+    let far = w.clear_above(Vector::new(0.3, 0.3, 0.015), 0.015);
+    assert!((far - 0.035).abs() < 1e-6, "{far}");
+    // Moved out of reach, the box is no longer in the way.
+    w.place(ItemId(0), 0.3, 0.3, 0.0);
+    let gone = w.clear_above(Vector::new(-0.046, 0.0, 0.015), 0.015);
+    assert!((gone - 0.035).abs() < 1e-6, "{gone}");
 }

@@ -24,6 +24,12 @@ const MOTOR_STIFFNESS: f32 = 300.0;
 const MOTOR_DAMPING: f32 = 60.0;
 /// Below this inner distance the fingers count as fully closed (the paper's "counted" test).
 pub const CLOSED_THRESHOLD: f32 = 0.003;
+/// Items whose bounding sphere comes this near the tool point are woken on every step of a
+/// motion (a kinematic body passes through sleeping ones): the palm's half-length and 3 cm.
+/// Items beyond it move only through contacts with items that move, which rapier's islands
+/// wake themselves. It was 15 cm, which kept the whole pile awake and solved through every
+/// push (issue 14; the design heaps' figures did not change, docs/performance.md).
+const WAKE_RADIUS: f32 = 0.09;
 /// Where the gripper waits between actions: high above the table, out of the way.
 const PARK: Vector = Vector::new(0.0, 0.0, 0.6);
 
@@ -159,7 +165,7 @@ impl Gripper {
         for i in 1..=steps {
             let p = start.lerp(target, i as f32 / steps as f32);
             world.physics.bodies[self.palm].set_next_kinematic_position(Pose::from_parts(p, rot));
-            world.wake_near(p, 0.15);
+            world.wake_near(p, WAKE_RADIUS);
             world.step();
             touched |= self.touching_item(world);
         }
@@ -171,7 +177,7 @@ impl Gripper {
         let p = self.tool_point(world);
         let mut touched = false;
         for _ in 0..(seconds / DT).ceil() as usize {
-            world.wake_near(p, 0.15);
+            world.wake_near(p, WAKE_RADIUS);
             world.step();
             touched |= self.touching_item(world);
         }

@@ -264,20 +264,17 @@ impl Robot for SimRobot {
         );
         // The closing axis is across the push so the closed fingertips form a 2 cm pusher.
         let yaw = (d.y.atan2(d.x) + std::f64::consts::FRAC_PI_2) as f32;
-        let above = Vector::new(s.x as f32, s.y as f32, h + 0.12);
-        let w = &mut self.world;
-        self.gripper.teleport(w, above, yaw, 0.0);
-        let mut contact =
-            self.gripper
-                .move_to(w, Vector::new(s.x as f32, s.y as f32, h), APPROACH_SPEED);
-        contact |= self
-            .gripper
-            .move_to(w, Vector::new(e.x as f32, e.y as f32, h), PUSH_SPEED);
-        contact |= self.gripper.move_to(
-            w,
-            Vector::new(e.x as f32, e.y as f32, h + 0.12),
-            APPROACH_SPEED,
+        let (s, e) = (
+            Vector::new(s.x as f32, s.y as f32, h),
+            Vector::new(e.x as f32, e.y as f32, h),
         );
+        let w = &mut self.world;
+        self.gripper
+            .teleport(w, s.with_z(w.clear_above(s, h)), yaw, 0.0);
+        let mut contact = self.gripper.move_to(w, s, APPROACH_SPEED);
+        contact |= self.gripper.move_to(w, e, PUSH_SPEED);
+        let up = e.with_z(w.clear_above(e, h));
+        contact |= self.gripper.move_to(w, up, APPROACH_SPEED);
         self.gripper.park(w);
         // Until what was pushed rests (a rolled item takes a moment), as the robot would wait.
         w.settle(2.0);

@@ -14,6 +14,15 @@ use crate::robot::Workspace;
 
 /// Physics step, seconds: small enough for 2 cm items and finger contacts.
 pub const DT: f32 = 1.0 / 240.0;
+/// Horizontal reach of the gripper around its tool point: half the palm's length and a
+/// margin (see [`SimWorld::clear_above`]).
+const REACH: f32 = 0.07;
+/// Free space kept between the fingertips and the highest item within reach before a
+/// push's descent and after its lift.
+const CLEAR: f32 = 0.01;
+const MIN_CLEAR: f32 = 0.02;
+/// The descent's height before [`SimWorld::clear_above`]: 12 cm above the push.
+const MAX_CLEAR: f32 = 0.12;
 /// The table top is the plane z = 0 of the table frame; these are its bounds.
 pub const TABLE_X: [f32; 2] = [-0.40, 0.50];
 /// Table top y bounds (the arrangement area lies at negative y beside the workspace).
@@ -284,6 +293,25 @@ impl SimWorld {
             b.set_linear_damping(linear);
             b.set_angular_damping(angular);
         }
+    }
+
+    /// Where a push's fingertips start their descent to height `h` at `at`, and end their
+    /// lift: [`CLEAR`] above the highest item within the gripper's reach of `at` (at least
+    /// [`MIN_CLEAR`] above `h`, at most [`MAX_CLEAR`]). The descent and lift through free
+    /// space above that were 390 of a push's 630 steps, every item within reach awake and
+    /// solved on each (issue 14); from this height the gripper meets what it met from 12 cm.
+    pub fn clear_above(&self, at: Vector, h: f32) -> f32 {
+        let top = self
+            .items
+            .iter()
+            .filter(|it| it.state == ItemState::InPile)
+            .filter(|it| {
+                let c = self.physics.bodies[it.body].translation();
+                (c.truncate() - at.truncate()).length() < REACH + it.mesh.radius
+            })
+            .map(|it| self.top(it.id))
+            .fold(f32::NEG_INFINITY, f32::max);
+        (top + CLEAR).clamp(h + MIN_CLEAR, h + MAX_CLEAR)
     }
 
     /// Wakes every item within `radius` of `point` (kinematic bodies pass through sleepers).
