@@ -57,8 +57,9 @@ pub enum Source {
 /// kept.
 ///
 /// The default is `WhenNone`: on the training piles, adding shape candidates below a match
-/// of 0.9 or 0.95 raised multi-item matches (median 0.81 to 0.87) and not single ones, at
-/// three times the cost (see `docs/evidence.md`).
+/// of 0.9 or 0.95 raised multi-item matches (median 0.81 to 0.87) as well as single ones, at
+/// three times the cost; in the loop on the design heaps it saved pushes but lowered the
+/// singulation rate (see `docs/evidence.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum ShapeFallback {
     /// Sparse candidates only (the paper).
