@@ -174,10 +174,11 @@ fn an_explanation_names_every_part_and_what_select_compared() {
             "done when: false",
             "  scene.units.empty: false",
             "select: unit 1 of [1: inf, 2: 0.01]",
+            // Chosen by `select`, unit 1 starts afresh: its 3 pushes and ratio 3.62 are
+            // for `select` only (`a_dropped_target_chosen_again_starts_afresh_...`).
             "confident when: false",
-            "  target.pushes >= enough: true (3 vs 2)",
-            "  target.ratio > 6.0: false (3.62 vs 6)",
-            "  r > 100.0: false (3.62 vs 100)",
+            "  target.pushes >= enough: false (0 vs 2)",
+            "  r > 100.0: false (1 vs 100)",
             "test: push unit 1 (max 0.04, away, height 0.02)",
         ],
         "{lines:#?}"
@@ -188,5 +189,85 @@ fn an_explanation_names_every_part_and_what_select_compared() {
     let back: Explanation = serde_json::from_str(&json).unwrap();
     assert_eq!(back, why);
     let part = &why.clauses[2].parts[1];
-    assert_eq!(part.sides, Some([Shown::Number(3.62), Shown::Number(6.0)]));
+    assert_eq!(part.sides, Some([Shown::Number(1.0), Shown::Number(100.0)]));
+}
+
+/// One unit, the last target, with a memory of `pushes` pushes and a ratio of 100.
+struct Remembered {
+    pushes: f64,
+}
+
+impl DecisionContext for Remembered {
+    fn units(&self) -> Vec<UnitId> {
+        vec![UnitId(0)]
+    }
+    fn unit_field(&self, _: UnitId, attr: UnitAttr) -> Option<f64> {
+        match attr {
+            UnitAttr::Area => Some(0.002),
+            UnitAttr::Pushes => Some(self.pushes),
+            UnitAttr::Ratio => Some(100.0),
+            UnitAttr::GivenUp => Some(0.0),
+            _ => None,
+        }
+    }
+    fn last_target(&self) -> Option<UnitId> {
+        Some(UnitId(0))
+    }
+    fn last(&self, _: LastAttr) -> Option<Value> {
+        None
+    }
+    fn history(&self, _: HistoryAttr) -> Option<f64> {
+        Some(0.0)
+    }
+}
+
+#[test]
+fn a_dropped_target_chosen_again_starts_afresh_in_the_same_decision() {
+    // Sec. VI-A: kept for at most 10 pushes; "for a new target, grasp attempts are only
+    // considered after two pushes".
+    let program = common::program(
+        "s.pile",
+        "strategy s {
+            incomplete when scene.units.count > 0
+            keep target when target.pushes <= 10
+            select min_by(scene.units, u -> u.area)
+            confident when (target.pushes >= 2 and target.ratio > 6) or target.given_up
+            complete grasp(target)
+            test push(target)
+        }",
+    );
+    let interp = Interpreter::new(&program, "s").unwrap();
+    let confident = |pushes| match interp.decide(&Remembered { pushes }).unwrap() {
+        Decision::Act {
+            kept, confident, ..
+        } => (kept, confident),
+        other => panic!("{other:?}"),
+    };
+    // Kept: its pushes and ratio count.
+    assert_eq!(confident(5.0), (true, true));
+    // Dropped after 11 pushes and chosen again (the only unit): no pushes, ratio 1, but
+    // given up, which the last clause reads.
+    assert_eq!(confident(11.0), (false, true));
+    let program = common::program(
+        "t.pile",
+        "strategy t {
+            incomplete when scene.units.count > 0
+            keep target when target.pushes <= 10
+            select min_by(scene.units, u -> u.area)
+            confident when target.pushes >= 2 and target.ratio > 6
+            complete grasp(target)
+            test push(target)
+        }",
+    );
+    let interp = Interpreter::new(&program, "t").unwrap();
+    match interp.decide(&Remembered { pushes: 11.0 }).unwrap() {
+        Decision::Act {
+            kept, confident, ..
+        } => assert_eq!(
+            (kept, confident),
+            (false, false),
+            "a fresh target is pushed first"
+        ),
+        other => panic!("{other:?}"),
+    }
 }

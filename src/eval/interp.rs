@@ -5,6 +5,7 @@
 
 use std::cell::{Cell, RefCell};
 
+use super::afresh::Afresh;
 use super::context::DecisionContext;
 use super::error::{RuntimeError, RuntimeErrorKind};
 use super::explain::{ClauseKind, ClauseRecord, Explanation, Shown};
@@ -149,6 +150,13 @@ impl<'p> Interpreter<'p> {
             Some(t) if self.keep_logged(ctx, t, log)? => (t, true),
             _ => (self.select_logged(ctx, log)?, false),
         };
+        // A unit chosen, not kept, starts afresh for the rest of the decision too.
+        let afresh = Afresh {
+            inner: ctx,
+            chosen: target,
+            dropped: ctx.last_target(),
+        };
+        let ctx: &dyn DecisionContext = if kept { ctx } else { &afresh };
         let confident = self.confident_logged(ctx, target, log)?;
         let action = self.action_logged(ctx, target, confident, log)?;
         Ok(Decision::Act {

@@ -1,6 +1,7 @@
 //! The interpreter over checked programs: values, the decision context, limits, run-time
 //! and run-time errors (param overrides are checked by `check::parse_overrides`).
 
+mod afresh;
 mod context;
 mod error;
 mod explain;
