@@ -221,53 +221,44 @@ impl DecisionContext for Remembered {
     }
 }
 
-#[test]
-fn a_dropped_target_chosen_again_starts_afresh_in_the_same_decision() {
-    // Sec. VI-A: kept for at most 10 pushes; "for a new target, grasp attempts are only
-    // considered after two pushes".
+/// `(kept, confident)` of a strategy that keeps its target for at most 10 pushes, with this
+/// `confident` condition, on [`Remembered`].
+fn kept_and_confident(confident: &str, pushes: f64) -> (bool, bool) {
     let program = common::program(
         "s.pile",
-        "strategy s {
-            incomplete when scene.units.count > 0
-            keep target when target.pushes <= 10
-            select min_by(scene.units, u -> u.area)
-            confident when (target.pushes >= 2 and target.ratio > 6) or target.given_up
-            complete grasp(target)
-            test push(target)
-        }",
+        &format!(
+            "strategy s {{
+                incomplete when scene.units.count > 0
+                keep target when target.pushes <= 10
+                select min_by(scene.units, u -> u.area)
+                confident when {confident}
+                complete grasp(target)
+                test push(target)
+            }}"
+        ),
     );
     let interp = Interpreter::new(&program, "s").unwrap();
-    let confident = |pushes| match interp.decide(&Remembered { pushes }).unwrap() {
+    match interp.decide(&Remembered { pushes }).unwrap() {
         Decision::Act {
             kept, confident, ..
         } => (kept, confident),
         other => panic!("{other:?}"),
-    };
+    }
+}
+
+#[test]
+fn a_dropped_target_chosen_again_starts_afresh_in_the_same_decision() {
+    // Sec. VI-A: kept for at most 10 pushes; "for a new target, grasp attempts are only
+    // considered after two pushes".
+    let either = "(target.pushes >= 2 and target.ratio > 6) or target.given_up";
     // Kept: its pushes and ratio count.
-    assert_eq!(confident(5.0), (true, true));
+    assert_eq!(kept_and_confident(either, 5.0), (true, true));
     // Dropped after 11 pushes and chosen again (the only unit): no pushes, ratio 1, but
     // given up, which the last clause reads.
-    assert_eq!(confident(11.0), (false, true));
-    let program = common::program(
-        "t.pile",
-        "strategy t {
-            incomplete when scene.units.count > 0
-            keep target when target.pushes <= 10
-            select min_by(scene.units, u -> u.area)
-            confident when target.pushes >= 2 and target.ratio > 6
-            complete grasp(target)
-            test push(target)
-        }",
+    assert_eq!(kept_and_confident(either, 11.0), (false, true));
+    assert_eq!(
+        kept_and_confident("target.pushes >= 2 and target.ratio > 6", 11.0),
+        (false, false),
+        "a fresh target is pushed first"
     );
-    let interp = Interpreter::new(&program, "t").unwrap();
-    match interp.decide(&Remembered { pushes: 11.0 }).unwrap() {
-        Decision::Act {
-            kept, confident, ..
-        } => assert_eq!(
-            (kept, confident),
-            (false, false),
-            "a fresh target is pushed first"
-        ),
-        other => panic!("{other:?}"),
-    }
 }
