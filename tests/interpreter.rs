@@ -262,3 +262,69 @@ fn a_dropped_target_chosen_again_starts_afresh_in_the_same_decision() {
         "a fresh target is pushed first"
     );
 }
+
+/// The unit the paper's adaptive strategy selects in a context where the last target, the
+/// smallest unit (1), was pushed 11 times: the keep clause drops it.
+fn selected_after_a_drop(units: &str) -> (UnitId, bool) {
+    let program = common::program(
+        "s.pile",
+        "use std.targets.smallest_open
+        strategy s {
+            incomplete when scene.units.count > 0
+            keep target when target.pushes <= 10
+            select smallest_open(scene.units)
+            confident when target.given_up
+            complete grasp(target)
+            test push(target)
+        }",
+    );
+    let interp = Interpreter::new(&program, "s").unwrap();
+    let ctx = pile::eval::ContextSnapshot::from_json(&format!(
+        r#"{{"units": {units}, "last_target": 1}}"#
+    ))
+    .unwrap();
+    match interp.decide(&ctx).unwrap() {
+        Decision::Act {
+            target,
+            kept,
+            confident,
+            ..
+        } => {
+            assert!(!kept);
+            (target, confident)
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn select_passes_over_the_target_the_keep_clause_just_dropped() {
+    // Sec. VI-A: dropped after more than 10 pushes, a rolling ball (unit 1) was selected again
+    // at once, as the smallest unit not yet given up, for 90 cycles of a test pile.
+    let ball = r#"{"id": 1, "area": 0.0018, "pushes": 11, "ratio": 0.03}"#;
+    let heap = r#"{"id": 2, "area": 0.011}"#;
+    assert_eq!(
+        selected_after_a_drop(&format!("[{ball}, {heap}]")),
+        (UnitId(2), false),
+        "the heap, open, is chosen"
+    );
+    // Both given up once before: the ball now twice, the heap once, so the heap's turn.
+    let ball = r#"{"id": 1, "area": 0.0018, "pushes": 11, "drops": 1}"#;
+    let heap = r#"{"id": 2, "area": 0.011, "drops": 1}"#;
+    assert_eq!(
+        selected_after_a_drop(&format!("[{ball}, {heap}]")),
+        (UnitId(2), true)
+    );
+    // A snapshot that says only `given_up` has dropped it once.
+    let heap = r#"{"id": 2, "area": 0.011, "given_up": true}"#;
+    assert_eq!(
+        selected_after_a_drop(&format!("[{ball}, {heap}]")),
+        (UnitId(2), true)
+    );
+    // The heap dropped more often than the ball, counting this drop: the ball again.
+    let heap = r#"{"id": 2, "area": 0.011, "drops": 3}"#;
+    assert_eq!(
+        selected_after_a_drop(&format!("[{ball}, {heap}]")),
+        (UnitId(1), true)
+    );
+}

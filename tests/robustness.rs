@@ -56,6 +56,7 @@ fn contexts() -> Vec<ContextSnapshot> {
         pushes_since_grasp: None,
         ratio: Some(0.5),
         given_up: id == 2,
+        drops: u32::from(id == 2),
         unmoved: 0,
         last_match: None,
         neck: Some(0.1),

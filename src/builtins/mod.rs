@@ -98,6 +98,8 @@ pub enum UnitAttr {
     Ratio,
     /// Whether the strategy gave up on it as a target.
     GivenUp,
+    /// Times the strategy gave up on it as a target.
+    Drops,
     /// Pushes in a row that left it where it was or moved it too little to measure.
     Unmoved,
     /// Match fraction of its last push with evidence.
@@ -202,6 +204,7 @@ pub const ATTRS: &[AttrSpec] = attrs![
     Type::Unit, "pushes_since_grasp", Attr::Unit(UnitAttr::PushesSinceGrasp), Type::Count, false, "Pushes on it since its last grasp attempt (all its pushes if none).";
     Type::Unit, "ratio", Attr::Unit(UnitAttr::Ratio), Type::Number, true, "Cumulative likelihood ratio P(single)/P(multiple) over its pushes since it was last selected (1 without evidence).";
     Type::Unit, "given_up", Attr::Unit(UnitAttr::GivenUp), Type::Bool, false, "Whether the strategy gave up on this unit as a target (`keep target when` turned false) since the loop began to follow it. A split or merge starts a unit's memory afresh.";
+    Type::Unit, "drops", Attr::Unit(UnitAttr::Drops), Type::Count, false, "Times the strategy gave up on this unit as a target while the loop followed it (`given_up` is `drops > 0`): among units all given up, the one dropped least often has waited longest. A split or merge starts a unit's memory afresh.";
     Type::Unit, "unmoved", Attr::Unit(UnitAttr::Unmoved), Type::Count, false, "Pushes in a row that left this unit where it was or moved it less than perception can measure.";
     Type::Unit, "last_match", Attr::Unit(UnitAttr::LastMatch), Type::Number, true, "Dense match fraction of the last push on this unit that gave evidence (0 without).";
     Type::Unit, "neck", Attr::Unit(UnitAttr::Neck), Type::Number, false, "How much narrower the footprint is at its weakest joint than its convex hull there, 0-1 (0: convex, as one item is; near 1: two items that barely touch). The joint is where `push(u, direction: joint)` pushes along.";

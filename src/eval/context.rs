@@ -51,6 +51,9 @@ pub struct UnitSnapshot {
     pub ratio: Option<f64>,
     #[serde(default)]
     pub given_up: bool,
+    /// Times given up; a snapshot that says only `given_up` reads 1.
+    #[serde(default)]
+    pub drops: u32,
     #[serde(default)]
     pub unmoved: u32,
     pub last_match: Option<f64>,
@@ -252,7 +255,8 @@ impl DecisionContext for ContextSnapshot {
             UnitAttr::Grasps => Some(f64::from(u.grasps)),
             UnitAttr::PushesSinceGrasp => Some(f64::from(u.pushes_since_grasp.unwrap_or(u.pushes))),
             UnitAttr::Ratio => Some(u.ratio.unwrap_or(1.0)),
-            UnitAttr::GivenUp => Some(f64::from(u8::from(u.given_up))),
+            UnitAttr::GivenUp => Some(f64::from(u8::from(u.given_up || u.drops > 0))),
+            UnitAttr::Drops => Some(f64::from(u.drops.max(u32::from(u.given_up)))),
             UnitAttr::Unmoved => Some(f64::from(u.unmoved)),
             UnitAttr::LastMatch => Some(u.last_match.unwrap_or(0.0)),
             UnitAttr::Neck => u.neck,

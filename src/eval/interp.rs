@@ -148,12 +148,20 @@ impl<'p> Interpreter<'p> {
         let last = ctx.last_target().filter(|t| units.contains(t));
         let (target, kept) = match last {
             Some(t) if self.keep_logged(ctx, t, log)? => (t, true),
-            _ => (self.select_logged(ctx, log)?, false),
+            _ => {
+                // The last target, dropped, is given up for `select` as for the loop.
+                let dropping = Afresh {
+                    inner: ctx,
+                    chosen: None,
+                    dropped: ctx.last_target(),
+                };
+                (self.select_logged(&dropping, log)?, false)
+            }
         };
         // A unit chosen, not kept, starts afresh for the rest of the decision too.
         let afresh = Afresh {
             inner: ctx,
-            chosen: target,
+            chosen: Some(target),
             dropped: ctx.last_target(),
         };
         let ctx: &dyn DecisionContext = if kept { ctx } else { &afresh };

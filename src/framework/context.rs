@@ -124,6 +124,7 @@ impl<'a> LoopContext<'a> {
                     pushes_since_grasp: f(UnitAttr::PushesSinceGrasp).map(|v| v as u32),
                     ratio: f(UnitAttr::Ratio),
                     given_up: f(UnitAttr::GivenUp).is_some_and(|v| v != 0.0),
+                    drops: count(UnitAttr::Drops),
                     unmoved: count(UnitAttr::Unmoved),
                     last_match: f(UnitAttr::LastMatch),
                     // One joint search for both of its fields.
@@ -183,7 +184,8 @@ impl DecisionContext for LoopContext<'_> {
             UnitAttr::Grasps => f64::from(m.grasps),
             UnitAttr::PushesSinceGrasp => f64::from(m.pushes_since_grasp),
             UnitAttr::Ratio => m.ratio.ratio,
-            UnitAttr::GivenUp => f64::from(u8::from(m.given_up)),
+            UnitAttr::GivenUp => f64::from(u8::from(m.given_up())),
+            UnitAttr::Drops => f64::from(m.drops),
             UnitAttr::Unmoved => f64::from(m.unmoved),
             UnitAttr::LastMatch => m.last_match,
             UnitAttr::Neck => self.joint(unit).map_or(0.0, |j| j.neck),

@@ -1,6 +1,6 @@
 //! What the loop remembers of every spatial unit while it can follow the unit from one
 //! observation to the next: pushes, grasps and the cumulative ratio since it was last chosen,
-//! whether the strategy gave up on it, and its last evidence.
+//! how often the strategy gave up on it, and its last evidence.
 //!
 //! Units are renumbered by every observation. The target follows perception's matching (the
 //! unit it became, or nothing after a split, merge or vanishing). Every other unit follows
@@ -26,9 +26,9 @@ pub struct UnitMemory {
     pub pushes_since_grasp: u32,
     /// Cumulative likelihood ratio of its pushes since it was last chosen.
     pub ratio: Accumulated,
-    /// The strategy dropped it as a target (`keep target when` turned false) while it could
-    /// still be followed.
-    pub given_up: bool,
+    /// Times the strategy dropped it as a target (`keep target when` turned false) while it
+    /// could still be followed: given up when above 0.
+    pub drops: u32,
     /// Pushes in a row that left it where it was or moved it less than perception can
     /// measure (the likelihood model's small motion class).
     pub unmoved: u32,
@@ -43,6 +43,11 @@ pub struct UnitMemory {
 }
 
 impl UnitMemory {
+    /// Whether the strategy gave up on it.
+    pub fn given_up(&self) -> bool {
+        self.drops > 0
+    }
+
     /// The product of the last two single-push ratios (1 without).
     pub fn trend(&self) -> f64 {
         self.ratios.iter().rev().take(2).product()
@@ -54,7 +59,7 @@ impl UnitMemory {
     /// about it stays.
     pub fn start_afresh(&mut self) {
         *self = UnitMemory {
-            given_up: self.given_up,
+            drops: self.drops,
             ..UnitMemory::default()
         };
     }
@@ -182,7 +187,7 @@ mod tests {
         let after = scene(&[1000..1300, 5000..5150, 7000..7300, 5150..5300]);
         let mut memory = Memory::default();
         memory.of(UnitId(0)).pushes = 3;
-        memory.of(UnitId(1)).given_up = true;
+        memory.of(UnitId(1)).drops = 1;
         memory.of(UnitId(2)).pushes = 7;
         memory.follow(&before, &after, Some((UnitId(0), Some(UnitId(2)))));
         assert_eq!(
@@ -191,7 +196,7 @@ mod tests {
             "the target went with its match"
         );
         assert!(
-            memory.get(UnitId(0)).given_up,
+            memory.get(UnitId(0)).given_up(),
             "the untouched unit kept its memory"
         );
         assert_eq!(
@@ -216,7 +221,7 @@ mod tests {
     fn starting_afresh_keeps_only_the_strategys_verdict() {
         let mut m = UnitMemory {
             pushes: 11,
-            given_up: true,
+            drops: 2,
             unmoved: 2,
             ..UnitMemory::default()
         };
@@ -225,7 +230,7 @@ mod tests {
         assert_eq!(
             m,
             UnitMemory {
-                given_up: true,
+                drops: 2,
                 ..UnitMemory::default()
             }
         );

@@ -50,7 +50,7 @@ impl LoopState {
     pub fn target(&mut self, target: UnitId, kept: bool, scene: &SceneState) -> TargetReason {
         if !kept {
             if let Some(old) = self.target {
-                self.memory.of(old).given_up = true;
+                self.memory.of(old).drops += 1;
             }
             self.memory.of(target).start_afresh();
         }
@@ -237,6 +237,6 @@ mod tests {
         // The keep clause turned false, and the same unit is selected again.
         state.target(UnitId(4), false, &scene);
         let m = state.memory.get(UnitId(4));
-        assert_eq!((m.pushes, m.ratio.ratio, m.given_up), (0, 1.0, true));
+        assert_eq!((m.pushes, m.ratio.ratio, m.drops), (0, 1.0, 1));
     }
 }
