@@ -170,6 +170,41 @@ fn convex_decomposition_keeps_the_gap_behind_the_mug_handle() {
     );
 }
 
+/// fig8b's lego brick: six convex parts merged from pybullet's 83 (a push's contacts cost
+/// ten times those of a hull, issue 14) still leave its underside hollow, as the 83 do.
+#[test]
+fn the_merged_lego_parts_keep_the_hollow_underside() {
+    let lego = |collision: &str| {
+        let text = format!(
+            "[pile]\nradius = 0.0\ntumble = false\n[[item]]\nshape = \"mesh\"\n\
+             path = \"../assets/pybullet_data/lego/lego.obj\"\nscale = 0.1\n{collision}"
+        );
+        let scene = Scene::parse(&text, Path::new("scenes/lego.toml")).unwrap();
+        let (world, _) = build(&scene).unwrap();
+        let body = &world.physics.bodies[world.items[0].body];
+        let shape = world.physics.colliders[body.colliders()[0]]
+            .shared_shape()
+            .clone();
+        // Inside the brick (3.17 x 2.3 x 3.18 cm, up along the file's y, re-centred on its
+        // bounding box), 3 mm above its open bottom, between a wall and the middle tube.
+        let cavity = rapier3d::prelude::Vector::new(-0.0089, -0.0085, 0.0);
+        (
+            shape.as_compound().map(|c| c.shapes().len()),
+            shape.contains_local_point(cavity),
+        )
+    };
+    assert_eq!(lego(""), (None, true), "the hull fills the underside");
+    let vhacd = "collision = \"../assets/pybullet_data/lego/lego_vhacd.obj\"";
+    // 82 of its 83 parts: one is too thin for a hull of points 4 mm apart.
+    assert_eq!(lego(vhacd), (Some(82), false));
+    let merged = "collision = \"../assets/pybullet_data/lego/lego_parts6.obj\"";
+    assert_eq!(
+        lego(merged),
+        (Some(6), false),
+        "the six parts leave it open"
+    );
+}
+
 #[test]
 fn workspace_is_configurable_and_must_hold_the_drop_disc() {
     let text = format!("[pile]\nradius = 0.05\n[workspace]\nx = [-0.2, 0.2]\nz_max = 0.2\n{ITEM}");
