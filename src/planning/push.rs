@@ -203,8 +203,8 @@ impl PushPlanner {
     /// footprint's boundary toward its centroid. `along`, `across`, `angle`, `outward` and
     /// `joint` name lines (see [`aim::lines`]); when none of them has room for the
     /// fingertips and stays in the workspace, the contact nearest in direction to the first
-    /// line is taken instead. Every push keeps the target, its path and the fingertips'
-    /// start inside the workspace.
+    /// line is taken instead. Every push keeps the target's whole footprint, its path and
+    /// the fingertips' start inside the workspace.
     pub fn plan_around(
         &self,
         target: &Footprint,
@@ -329,9 +329,18 @@ impl PushPlanner {
         let gap = self.approach.min(room - self.gripper_clearance).max(0.0);
         let start = contact - direction * (gap + 0.5 * self.finger_depth);
         let moved = target.centroid + direction * motion;
+        // The whole footprint stays inside, not only its centroid: a large unit pushed
+        // towards the edge carries the item on its leading side out of the workspace
+        // (fig8c, seed 5, lost its glue stick and cereal box so).
+        let ahead = target
+            .polygon
+            .iter()
+            .map(|&p| workspace.exit_distance(p, direction))
+            .fold(f64::INFINITY, f64::min);
         let inside = workspace.contains(start, self.margin)
             && workspace.contains(moved, self.margin)
-            && workspace.contains(contact + direction * motion, self.margin);
+            && workspace.contains(contact + direction * motion, self.margin)
+            && motion <= ahead;
         if !inside {
             return None;
         }
@@ -534,6 +543,35 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn no_push_carries_the_footprint_out_of_the_workspace() {
+        // A 20 x 10 cm unit whose right edge is 2 cm from the workspace's: its centroid
+        // could move 4 cm to the right and stay inside, its right side could not.
+        let target = Footprint::rectangle(Point2::new(0.18, 0.0), 0.2, 0.1);
+        let mut pushes = 0;
+        for seed in 0..40 {
+            let Ok(plan) = PushPlanner::default().plan(
+                &target,
+                ON_TABLE,
+                &[],
+                &table(),
+                &action(Direction::Random),
+                seed,
+            ) else {
+                continue;
+            };
+            pushes += 1;
+            for corner in &target.polygon {
+                let moved = corner + plan.direction * plan.motion;
+                assert!(
+                    table().contains(moved, -1e-9),
+                    "{corner} to {moved}: {plan:?}"
+                );
+            }
+        }
+        assert!(pushes > 20, "pushes inward remain: {pushes}");
     }
 
     #[test]
