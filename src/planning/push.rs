@@ -321,6 +321,20 @@ impl PushPlanner {
             .min(longest)
             .max(action.min_length.min(longest));
         let (others, workspace) = (around.others, around.workspace);
+        // The whole footprint stays inside, not only its centroid: a large unit pushed
+        // towards the edge carried the item on its leading side out of the workspace
+        // (fig8c, seed 5, lost its glue stick and cereal box so). Such a push is shortened
+        // to the room ahead, and refused only when that is less than the shortest push (a
+        // heap as long as the workspace still has pushes).
+        let ahead = target
+            .polygon
+            .iter()
+            .map(|&p| workspace.exit_distance(p, direction))
+            .fold(f64::INFINITY, f64::min);
+        if ahead < action.min_length.min(longest) {
+            return None;
+        }
+        let motion = motion.min(ahead);
         let forward = self.clearance(target, others, workspace, direction);
         let backward = self.clearance(target, others, workspace, -direction);
         // The fingertips come down behind the contact, leaving the approach gap where
@@ -329,18 +343,9 @@ impl PushPlanner {
         let gap = self.approach.min(room - self.gripper_clearance).max(0.0);
         let start = contact - direction * (gap + 0.5 * self.finger_depth);
         let moved = target.centroid + direction * motion;
-        // The whole footprint stays inside, not only its centroid: a large unit pushed
-        // towards the edge carries the item on its leading side out of the workspace
-        // (fig8c, seed 5, lost its glue stick and cereal box so).
-        let ahead = target
-            .polygon
-            .iter()
-            .map(|&p| workspace.exit_distance(p, direction))
-            .fold(f64::INFINITY, f64::min);
         let inside = workspace.contains(start, self.margin)
             && workspace.contains(moved, self.margin)
-            && workspace.contains(contact + direction * motion, self.margin)
-            && motion <= ahead;
+            && workspace.contains(contact + direction * motion, self.margin);
         if !inside {
             return None;
         }
@@ -572,6 +577,14 @@ mod tests {
             }
         }
         assert!(pushes > 20, "pushes inward remain: {pushes}");
+        // Towards the edge, a push is shortened to the 2 cm of room, not refused.
+        let mut a = action(Direction::Angle);
+        a.angle = 0.0;
+        let plan = PushPlanner::default()
+            .plan(&target, ON_TABLE, &[], &table(), &a, 0)
+            .unwrap();
+        assert!(plan.direction.x > 0.99, "{plan:?}");
+        assert!((plan.motion - 0.02).abs() < 1e-9, "{plan:?}");
     }
 
     #[test]
