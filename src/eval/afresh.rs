@@ -63,3 +63,80 @@ impl DecisionContext for Afresh<'_> {
         self.inner.history(attr)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Isometry3, Point3, Vector2, Vector3};
+
+    use super::*;
+    use crate::framework::LoopContext;
+    use crate::framework::memory::UnitMemory;
+    use crate::framework::state::LoopState;
+    use crate::perception::plane::Plane;
+    use crate::perception::{Cloud, SceneState, SpatialUnit};
+
+    /// Every memory field the afresh view rewrites reads as `UnitMemory::start_afresh`
+    /// leaves it, so that the decision and the loop's memory after it agree.
+    #[test]
+    fn the_afresh_view_reads_as_the_memory_started_afresh() {
+        let mut cloud = Cloud::default();
+        for p in 0..400u32 {
+            let (x, y) = ((p % 20) as f32 * 0.002, (p / 20) as f32 * 0.002);
+            cloud.push(Point3::new(x, y, 0.02), [200, 0, 0], p);
+        }
+        let scene = SceneState {
+            units: vec![SpatialUnit::from_cloud(UnitId(0), cloud).expect("a unit")],
+            table_from_camera: Isometry3::identity(),
+            plane: Plane {
+                normal: Vector3::z(),
+                d: 0.0,
+            },
+            labels: vec![0; 400],
+        };
+        let mut used = UnitMemory {
+            pushes: 7,
+            grasps: 2,
+            pushes_since_grasp: 3,
+            drops: 1,
+            unmoved: 2,
+            last_match: 0.93,
+            directions: vec![Vector2::x()],
+            ratios: vec![0.5, 2.9],
+            candidates: 4,
+            ..UnitMemory::default()
+        };
+        used.ratio.push(0.5);
+        let mut before = LoopState::default();
+        *before.memory.of(UnitId(0)) = used.clone();
+        let mut after = LoopState::default();
+        used.start_afresh();
+        *after.memory.of(UnitId(0)) = used;
+        let (before, after) = (
+            LoopContext::new(&scene, &before),
+            LoopContext::new(&scene, &after),
+        );
+        let view = Afresh {
+            inner: &before,
+            chosen: Some(UnitId(0)),
+            dropped: None,
+        };
+        for attr in [
+            UnitAttr::Pushes,
+            UnitAttr::Grasps,
+            UnitAttr::PushesSinceGrasp,
+            UnitAttr::Ratio,
+            UnitAttr::GivenUp,
+            UnitAttr::Drops,
+            UnitAttr::Unmoved,
+            UnitAttr::LastMatch,
+            UnitAttr::Candidates,
+            UnitAttr::Trend,
+        ] {
+            assert_eq!(
+                view.unit_field(UnitId(0), attr),
+                after.unit_field(UnitId(0), attr),
+                "{attr:?}"
+            );
+        }
+    }
+}
