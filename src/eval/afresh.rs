@@ -66,33 +66,19 @@ impl DecisionContext for Afresh<'_> {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{Isometry3, Point3, Vector2, Vector3};
+    use nalgebra::Vector2;
 
     use super::*;
     use crate::framework::LoopContext;
     use crate::framework::memory::UnitMemory;
+    use crate::framework::memory::tests::scene;
     use crate::framework::state::LoopState;
-    use crate::perception::plane::Plane;
-    use crate::perception::{Cloud, SceneState, SpatialUnit};
 
     /// Every memory field the afresh view rewrites reads as `UnitMemory::start_afresh`
     /// leaves it, so that the decision and the loop's memory after it agree.
     #[test]
     fn the_afresh_view_reads_as_the_memory_started_afresh() {
-        let mut cloud = Cloud::default();
-        for p in 0..400u32 {
-            let (x, y) = ((p % 20) as f32 * 0.002, (p / 20) as f32 * 0.002);
-            cloud.push(Point3::new(x, y, 0.02), [200, 0, 0], p);
-        }
-        let scene = SceneState {
-            units: vec![SpatialUnit::from_cloud(UnitId(0), cloud).expect("a unit")],
-            table_from_camera: Isometry3::identity(),
-            plane: Plane {
-                normal: Vector3::z(),
-                d: 0.0,
-            },
-            labels: vec![0; 400],
-        };
+        let scene = scene(std::slice::from_ref(&(0..400)));
         let mut used = UnitMemory {
             pushes: 7,
             grasps: 2,

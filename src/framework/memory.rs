@@ -141,7 +141,7 @@ fn same_unit(pixels: &[u32], after: &SceneState) -> Option<UnitId> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use nalgebra::{Isometry3, Point3, Vector3};
 
     use super::*;
@@ -149,7 +149,7 @@ mod tests {
     use crate::perception::{Cloud, SpatialUnit};
 
     /// A scene of units each made of these pixel ranges (a 100-pixel-wide image).
-    fn scene(units: &[std::ops::Range<u32>]) -> SceneState {
+    pub(crate) fn scene(units: &[std::ops::Range<u32>]) -> SceneState {
         let mut labels = vec![u32::MAX; 100 * 100];
         for (i, pixels) in units.iter().enumerate() {
             for p in pixels.clone() {

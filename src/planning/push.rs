@@ -529,24 +529,34 @@ mod tests {
         assert!((plan.motion - 0.015).abs() < 1e-12);
     }
 
+    /// The `random` pushes of `target` alone on the table for seeds `0..seeds`, where
+    /// there is one.
+    fn random_pushes(target: &Footprint, seeds: u64) -> Vec<PushPlan> {
+        (0..seeds)
+            .filter_map(|seed| {
+                PushPlanner::default()
+                    .plan(
+                        target,
+                        ON_TABLE,
+                        &[],
+                        &table(),
+                        &action(Direction::Random),
+                        seed,
+                    )
+                    .ok()
+            })
+            .collect()
+    }
+
     #[test]
     fn no_push_leaves_the_workspace() {
         // A target in the corner: every feasible push keeps the centroid inside.
         let target = Footprint::rectangle(Point2::new(0.27, 0.22), 0.04, 0.04);
-        for seed in 0..20 {
-            if let Ok(plan) = PushPlanner::default().plan(
-                &target,
-                ON_TABLE,
-                &[],
-                &table(),
-                &action(Direction::Random),
-                seed,
-            ) {
-                assert!(
-                    table().contains(plan.start, 0.0) && table().contains(plan.end(), 0.0),
-                    "{plan:?}"
-                );
-            }
+        for plan in random_pushes(&target, 20) {
+            assert!(
+                table().contains(plan.start, 0.0) && table().contains(plan.end(), 0.0),
+                "{plan:?}"
+            );
         }
     }
 
@@ -555,19 +565,8 @@ mod tests {
         // A 20 x 10 cm unit whose right edge is 2 cm from the workspace's: its centroid
         // could move 4 cm to the right and stay inside, its right side could not.
         let target = Footprint::rectangle(Point2::new(0.18, 0.0), 0.2, 0.1);
-        let mut pushes = 0;
-        for seed in 0..40 {
-            let Ok(plan) = PushPlanner::default().plan(
-                &target,
-                ON_TABLE,
-                &[],
-                &table(),
-                &action(Direction::Random),
-                seed,
-            ) else {
-                continue;
-            };
-            pushes += 1;
+        let plans = random_pushes(&target, 40);
+        for plan in &plans {
             for corner in &target.polygon {
                 let moved = corner + plan.direction * plan.motion;
                 assert!(
@@ -576,7 +575,7 @@ mod tests {
                 );
             }
         }
-        assert!(pushes > 20, "pushes inward remain: {pushes}");
+        assert!(plans.len() > 20, "pushes inward remain: {}", plans.len());
         // Towards the edge, a push is shortened to the 2 cm of room, not refused.
         let mut a = action(Direction::Angle);
         a.angle = 0.0;
