@@ -170,6 +170,14 @@ fn bench_evaluate(c: &mut Criterion) {
     g.bench_function("sim_push_unit", |bn| {
         bn.iter(|| evaluate(view(&before, &sb), view(&after, &sa), target, &params).unwrap())
     });
+    // The shape module (Sec. VI-D): about a hundred candidates scored by the dense match.
+    let shape = EvaluateParams {
+        module: pile::perception::evaluate::Module::Shape,
+        ..params.clone()
+    };
+    g.bench_function("sim_push_unit_shape", |bn| {
+        bn.iter(|| evaluate(view(&before, &sb), view(&after, &sa), target, &shape).unwrap())
+    });
     g.bench_function("sim_segment_after_and_evaluate", |bn| {
         bn.iter(|| {
             let sa = segment(&after, &seg).unwrap();

@@ -9,7 +9,9 @@ mod common;
 use common::{Item, render, with_noise};
 use nalgebra::{Isometry3, Vector3};
 use pile::observation::Observation;
-use pile::perception::dense::{AfterView, DenseMatch, DenseParams, dense_match, subsample};
+use pile::perception::dense::{
+    AfterView, DenseMatch, DenseParams, PreparedAfter, dense_match, subsample,
+};
 use pile::perception::visibility::{VisibilityParams, camera_normals};
 use pile::perception::{
     EvaluateParams, Evidence, SceneState, SegmentParams, Target, Topology, UnitId, View, evaluate,
@@ -114,7 +116,13 @@ fn dense(
         mask: Some(&mask),
         occluders: Some(&occluders),
     };
-    dense_match(&cloud, Some(&normals), motion, &view, params)
+    dense_match(
+        &cloud,
+        Some(&normals),
+        motion,
+        &PreparedAfter::new(view),
+        params,
+    )
 }
 
 fn shift(dx: f64) -> Isometry3<f64> {
@@ -228,7 +236,7 @@ fn a_transform_cannot_win_by_hiding_the_target() {
     };
     // Out of the image: nothing is visible and nothing matches.
     let away = Isometry3::new(Vector3::new(5.0, 0.0, 0.0), Vector3::zeros());
-    let m = dense_match(&cloud, None, &away, &view, &p);
+    let m = dense_match(&cloud, None, &away, &PreparedAfter::new(view), &p);
     assert_eq!((m.matched, m.visible, m.fraction), (0, 0, 0.0));
     // With the floor off, the same cloud is still not "all matched": no points, no claim.
     let loose = DenseParams {
@@ -239,7 +247,7 @@ fn a_transform_cannot_win_by_hiding_the_target() {
         ..DenseParams::default()
     };
     assert_eq!(
-        dense_match(&cloud, None, &away, &view, &loose).fraction,
+        dense_match(&cloud, None, &away, &PreparedAfter::new(view), &loose).fraction,
         0.0
     );
     // Half-hidden: the denominator never drops below half the points.
@@ -251,7 +259,13 @@ fn a_transform_cannot_win_by_hiding_the_target() {
         },
         ..DenseParams::default()
     };
-    let m = dense_match(&cloud, None, &true_motion, &view, &tight);
+    let m = dense_match(
+        &cloud,
+        None,
+        &true_motion,
+        &PreparedAfter::new(view),
+        &tight,
+    );
     assert!(m.visible < m.points * 9 / 10, "{m:?}");
     assert!(
         (m.fraction - m.matched as f64 / (0.9 * m.points as f64).ceil()).abs() < 1e-12,

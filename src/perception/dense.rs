@@ -96,6 +96,138 @@ pub fn subsample(cloud: &Cloud, max: usize) -> Cloud {
     cloud.select(&idx)
 }
 
+/// The after view's points that a moved before-point can match, prepared once for every
+/// candidate of an evaluation: the shape module scores about a hundred candidates against
+/// the same view, and recomputing each window pixel's 3-D point (two divisions) and mask
+/// test for each of them cost two thirds of an evaluation.
+///
+/// Rows of the image's band that holds usable pixels, each with the columns `[lo, hi]`
+/// between its first and last usable pixel and the camera-frame point and colour of each;
+/// an unusable pixel inside the span (outside the mask, no depth) has `z = NaN`, which no
+/// distance test passes. The points are computed by the same expression as before, so a
+/// match is decided on the same floats.
+#[derive(Debug, Clone)]
+pub struct PreparedAfter<'a> {
+    view: AfterView<'a>,
+    /// First image row of `rows`.
+    first_row: i64,
+    rows: Vec<Span>,
+    points: Vec<AfterPoint>,
+}
+
+/// Usable columns of one row: `points[start..]` holds columns `lo..=hi`.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    lo: i64,
+    hi: i64,
+    start: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct AfterPoint {
+    p: [f32; 3],
+    rgb: [u8; 3],
+}
+
+impl<'a> PreparedAfter<'a> {
+    /// Prepares `view` (its mask, or every pixel with depth when it has none).
+    pub fn new(view: AfterView<'a>) -> PreparedAfter<'a> {
+        let obs = view.observation;
+        let k = obs.intrinsics;
+        let w = k.width as usize;
+        let usable = |i: usize| {
+            let z = obs.depth[i];
+            view.mask.is_none_or(|m| m[i]) && !z.is_nan() && z > 0.0
+        };
+        let (cx, cy, fx, fy) = (k.cx as f32, k.cy as f32, k.fx as f32, k.fy as f32);
+        let mut out = PreparedAfter {
+            view,
+            first_row: 0,
+            rows: Vec::new(),
+            points: Vec::new(),
+        };
+        let spans: Vec<Option<(usize, usize)>> = obs
+            .depth
+            .chunks(w.max(1))
+            .enumerate()
+            .map(|(y, row)| {
+                let lo = (0..row.len()).find(|&x| usable(y * w + x))?;
+                let hi = (lo..row.len()).rev().find(|&x| usable(y * w + x))?;
+                Some((lo, hi))
+            })
+            .collect();
+        let Some(first) = spans.iter().position(Option::is_some) else {
+            return out;
+        };
+        let last = spans.iter().rposition(Option::is_some).unwrap_or(first);
+        out.first_row = first as i64;
+        for (y, span) in spans.iter().enumerate().take(last + 1).skip(first) {
+            let (lo, hi) = span.unwrap_or((1, 0));
+            out.rows.push(Span {
+                lo: lo as i64,
+                hi: hi as i64,
+                start: out.points.len(),
+            });
+            for x in lo..=hi {
+                let i = y * w + x;
+                let z = if usable(i) { obs.depth[i] } else { f32::NAN };
+                out.points.push(AfterPoint {
+                    p: [(x as f32 - cx) * z / fx, (y as f32 - cy) * z / fy, z],
+                    rgb: obs.rgb[i],
+                });
+            }
+        }
+        out
+    }
+
+    /// The view it was prepared from.
+    pub fn view(&self) -> &AfterView<'a> {
+        &self.view
+    }
+
+    /// Whether a usable pixel of rows `y0..=y1`, columns `x0..=x1` holds a point within
+    /// `r2` (squared metres) of `q` whose colour is within `c2` of `color`. Rows are tried
+    /// from `centre` outwards: a matched point is most often found near its own pixel.
+    #[allow(clippy::too_many_arguments)]
+    fn any_near(
+        &self,
+        (x0, x1): (i64, i64),
+        (y0, y1): (i64, i64),
+        centre: i64,
+        q: &Point3<f32>,
+        r2: f32,
+        color: &[u8; 3],
+        c2: f32,
+        shading: Option<f32>,
+    ) -> bool {
+        let y0 = y0.max(self.first_row);
+        let y1 = y1.min(self.first_row + self.rows.len() as i64 - 1);
+        if y0 > y1 {
+            return false;
+        }
+        let centre = centre.clamp(y0, y1);
+        let row_has = |y: i64| {
+            let span = self.rows[(y - self.first_row) as usize];
+            let (a, b) = (x0.max(span.lo), x1.min(span.hi));
+            if a > b {
+                return false;
+            }
+            let base = span.start as i64 - span.lo;
+            self.points[(base + a) as usize..=(base + b) as usize]
+                .iter()
+                .any(|pt| {
+                    let [px, py, z] = pt.p;
+                    let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
+                    d2 <= r2 && color_distance2(color, &pt.rgb, shading) <= c2
+                })
+        };
+        (0..=(centre - y0).max(y1 - centre)).any(|d| {
+            (centre + d <= y1 && row_has(centre + d))
+                || (d > 0 && centre - d >= y0 && row_has(centre - d))
+        })
+    }
+}
+
 /// Fraction of `before` (evaluation frame, already subsampled) matched under `transform`,
 /// every point counted (the paper's fraction). 0 for an empty cloud.
 pub fn match_fraction(
@@ -111,7 +243,8 @@ pub fn match_fraction(
         },
         ..params.clone()
     };
-    dense_match(before, None, transform, after, &plain).fraction
+    let after = PreparedAfter::new(*after);
+    dense_match(before, None, transform, &after, &plain).fraction
 }
 
 /// Dense match of `before` (evaluation frame, already subsampled) under `transform`.
@@ -122,7 +255,7 @@ pub fn dense_match(
     before: &Cloud,
     normals: Option<&[Vector3<f32>]>,
     transform: &Isometry3<f64>,
-    after: &AfterView<'_>,
+    prepared: &PreparedAfter<'_>,
     params: &DenseParams,
 ) -> DenseMatch {
     let n = before.len();
@@ -136,6 +269,7 @@ pub fn dense_match(
     if n == 0 {
         return out;
     }
+    let after = prepared.view();
     let vis = &params.visibility;
     let obs = after.observation;
     let k = obs.intrinsics;
@@ -157,26 +291,16 @@ pub fn dense_match(
         // Half-size of the window covering the ball's projection (+1 for rounding).
         let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
         let (uc, vc) = (u.round() as i64, v.round() as i64);
-        let mut hit = false;
-        'window: for y in (vc - half).max(0)..=(vc + half).min(h - 1) {
-            for x in (uc - half).max(0)..=(uc + half).min(w - 1) {
-                let i = (y * w + x) as usize;
-                if after.mask.is_some_and(|m| !m[i]) {
-                    continue;
-                }
-                let z = obs.depth[i];
-                if z.is_nan() || z <= 0.0 {
-                    continue;
-                }
-                let px = (x as f32 - k.cx as f32) * z / k.fx as f32;
-                let py = (y as f32 - k.cy as f32) * z / k.fy as f32;
-                let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
-                if d2 <= r2 && color_distance2(color, &obs.rgb[i], params.shading) <= c2 {
-                    hit = true;
-                    break 'window;
-                }
-            }
-        }
+        let hit = prepared.any_near(
+            ((uc - half).max(0), (uc + half).min(w - 1)),
+            ((vc - half).max(0), (vc + half).min(h - 1)),
+            vc,
+            &q,
+            r2,
+            color,
+            c2,
+            params.shading,
+        );
         if hit {
             matched += 1;
         } else if vis.enabled {
@@ -233,5 +357,133 @@ mod color_tests {
         // Brighter than the limit allows: still different.
         assert!(color_distance2(&[40, 40, 40], &[200, 200, 200], Some(2.0)).sqrt() > 50.0);
         assert_eq!(color_distance2(&[0, 0, 0], &[3, 4, 0], Some(2.0)), 25.0);
+    }
+}
+
+#[cfg(test)]
+mod prepared_tests {
+    use nalgebra::{Isometry3, Point3, Vector3};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::observation::{Intrinsics, Observation};
+
+    /// The scan `PreparedAfter` replaced: every pixel of the window, tested in place.
+    fn window_scan(
+        before: &Cloud,
+        t: &Isometry3<f64>,
+        after: &AfterView<'_>,
+        p: &DenseParams,
+    ) -> usize {
+        let obs = after.observation;
+        let k = obs.intrinsics;
+        let (w, h) = (k.width as i64, k.height as i64);
+        let to_camera = (after.eval_from_camera.inverse() * t).cast::<f32>();
+        let fx = k.fx as f32;
+        let c2 = p.color_tolerance * p.color_tolerance;
+        let mut matched = 0;
+        for (q, color) in before.points.iter().zip(&before.colors) {
+            let q: Point3<f32> = to_camera * q;
+            if q.z <= 0.0 {
+                continue;
+            }
+            let u = fx * q.x / q.z + k.cx as f32;
+            let v = k.fy as f32 * q.y / q.z + k.cy as f32;
+            let radius = p.radius.max(p.min_radius_px * q.z / fx);
+            let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
+            let (uc, vc) = (u.round() as i64, v.round() as i64);
+            let hit = ((vc - half).max(0)..=(vc + half).min(h - 1)).any(|y| {
+                ((uc - half).max(0)..=(uc + half).min(w - 1)).any(|x| {
+                    let i = (y * w + x) as usize;
+                    let z = obs.depth[i];
+                    if after.mask.is_some_and(|m| !m[i]) || z.is_nan() || z <= 0.0 {
+                        return false;
+                    }
+                    let px = (x as f32 - k.cx as f32) * z / k.fx as f32;
+                    let py = (y as f32 - k.cy as f32) * z / k.fy as f32;
+                    let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
+                    d2 <= radius * radius && color_distance2(color, &obs.rgb[i], p.shading) <= c2
+                })
+            });
+            matched += usize::from(hit);
+        }
+        matched
+    }
+
+    #[test]
+    fn the_prepared_view_matches_exactly_the_points_the_window_scan_does() {
+        // A bumpy, two-coloured surface with holes and a ragged mask, 80 x 60 pixels.
+        let k = Intrinsics {
+            width: 80,
+            height: 60,
+            fx: 70.0,
+            fy: 70.0,
+            cx: 39.5,
+            cy: 29.5,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = 80 * 60;
+        let mut obs = Observation {
+            intrinsics: k,
+            rgb: vec![[0; 3]; n],
+            depth: vec![f32::NAN; n],
+            camera_pose: None,
+            stamp: 0.0,
+        };
+        let mut before = Cloud::default();
+        let mut mask = vec![false; n];
+        for (i, in_mask) in mask.iter_mut().enumerate() {
+            let (x, y) = ((i % 80) as f32, (i / 80) as f32);
+            if rng.random_bool(0.1) {
+                continue;
+            }
+            let z = 0.8 + 0.01 * (x * 0.3).sin() + 0.004 * rng.random::<f32>();
+            obs.depth[i] = z;
+            obs.rgb[i] = if (x as i32 / 10 + y as i32 / 10) % 2 == 0 {
+                [200, 40, 40]
+            } else {
+                [40, 40, 200]
+            };
+            *in_mask =
+                (20.0..60.0).contains(&x) && (10.0..50.0).contains(&y) && rng.random_bool(0.9);
+            if *in_mask && i % 3 == 0 {
+                let p = Point3::new((x - 39.5) * z / 70.0, (y - 29.5) * z / 70.0, z);
+                before.push(p, obs.rgb[i], i as u32);
+            }
+        }
+        let params = DenseParams {
+            radius: 0.012,
+            ..DenseParams::default()
+        };
+        for masked in [true, false] {
+            let view = AfterView {
+                observation: &obs,
+                eval_from_camera: Isometry3::identity(),
+                mask: masked.then_some(mask.as_slice()),
+                occluders: None,
+            };
+            let prepared = PreparedAfter::new(view);
+            let mut seen = [0usize; 2];
+            for _ in 0..40 {
+                let t = Isometry3::new(
+                    Vector3::new(
+                        rng.random_range(-0.05..0.05),
+                        rng.random_range(-0.05..0.05),
+                        rng.random_range(-0.02..0.02),
+                    ),
+                    Vector3::new(
+                        0.0,
+                        rng.random_range(-0.2..0.2),
+                        rng.random_range(-0.5..0.5),
+                    ),
+                );
+                let m = dense_match(&before, None, &t, &prepared, &params);
+                assert_eq!(m.matched, window_scan(&before, &t, &view, &params));
+                seen[usize::from(m.matched * 2 > m.points)] += 1;
+            }
+            // Both good and poor transforms were compared.
+            assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
+        }
     }
 }

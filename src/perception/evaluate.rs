@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3};
 use crate::observation::Observation;
 
 use super::cloud::{Cloud, check_observation};
-use super::dense::{AfterView, DenseParams, dense_match, subsample};
+use super::dense::{AfterView, DenseParams, PreparedAfter, dense_match, subsample};
 use super::error::PerceptionError;
 use super::features::{FeatureParams, track};
 use super::matching::{MatchParams, Topology, match_target};
@@ -270,6 +270,8 @@ pub fn evaluate(
         mask: mask.as_deref(),
         occluders: occluders.as_deref(),
     };
+    // Built at the first candidate: most pushes of the sparse module find few or none.
+    let prepared = std::cell::OnceCell::new();
     let shape = |ev: &Evidence| -> Vec<(Isometry3<f64>, usize, Source)> {
         let after_cloud = match target {
             Target::All => Cloud::from_observation(ao),
@@ -324,7 +326,14 @@ pub fn evaluate(
     });
     let run = |ev: &mut Evidence, transforms: Vec<(Isometry3<f64>, usize, Source)>| {
         for (transform, inliers, source) in transforms {
-            let m = dense_match(&sample, normals.as_deref(), &transform, &view, dense_params);
+            let prepared = prepared.get_or_init(|| PreparedAfter::new(view));
+            let m = dense_match(
+                &sample,
+                normals.as_deref(),
+                &transform,
+                prepared,
+                dense_params,
+            );
             ev.candidates.push(Candidate {
                 transform,
                 inliers,
