@@ -11,7 +11,8 @@ use crate::robot::Robot;
 pub enum Measure {
     /// Dropping and settling the pile (`SimRobot::new`).
     Settle,
-    /// One 640 x 480 (or downscaled) RGB-D render of the settled pile, outside the loop.
+    /// One 640 x 480 (or downscaled) RGB-D render of the settled pile, every ray cast (no
+    /// previous frame to reuse), outside the loop.
     Render,
     /// A stage of the loop.
     Stage(Stage),
@@ -42,8 +43,10 @@ impl Measure {
     pub fn meaning(self) -> &'static str {
         match self {
             Measure::Settle => "drop and settle the pile (once per seed)",
-            Measure::Render => "one RGB-D frame of the settled pile, outside the loop",
-            Measure::Stage(Stage::Observe) => "Robot::observe in the loop (render + noise)",
+            Measure::Render => "one whole RGB-D frame of the settled pile, outside the loop",
+            Measure::Stage(Stage::Observe) => {
+                "Robot::observe in the loop (render + noise; recasts what moved)"
+            }
             Measure::Stage(Stage::Segment) => "plane + clusters + units of one frame",
             Measure::Stage(Stage::Decide) => "the strategy's decision",
             Measure::Stage(Stage::Push) => "one push: physics from approach to retreat",

@@ -102,25 +102,139 @@ struct Visible<'a> {
 
 /// Renders the world from its camera: the observation and the instance-id ground truth.
 pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
+    render_cached(world, &mut RenderCache::default(), frame)
+}
+
+/// What a pixel's ray found before the sensor's noise: kept from frame to frame by
+/// [`RenderCache`].
+#[derive(Debug, Clone, Copy)]
+struct Traced {
+    /// Depth of the hit (`f32::MAX`: nothing).
+    best: f32,
+    /// |cos| of the angle between the surface normal and the ray.
+    cos_inc: f32,
+    rgb: [u8; 3],
+    id: u16,
+    /// Whether the projector's view of the hit is blocked: 0 not yet known, 1 no, 2 yes.
+    shadow: u8,
+}
+
+/// The previous frame's rays, so that a frame recasts only the pixels an item that moved
+/// since can reach: after a push most of the pile sleeps and most rays would find what they
+/// found before. The noise is drawn afresh for every frame from the cached hits, so a frame
+/// is the same byte for byte as one rendered without the cache (a test checks it).
+#[derive(Debug, Clone, Default)]
+pub struct RenderCache {
+    camera: Option<Camera>,
+    /// Pose of every item of the world at the cached frame.
+    poses: Vec<Pose>,
+    pixels: Vec<Traced>,
+    /// Pixels recast in the last frame.
+    recast: usize,
+}
+
+impl RenderCache {
+    /// How many pixels the last frame recast (all of them when nothing could be reused).
+    pub fn recast(&self) -> usize {
+        self.recast
+    }
+}
+
+/// An item's bounding sphere and screen rectangle, as the renderer tests them.
+#[derive(Debug, Clone, Copy)]
+struct Bound {
+    centre: Vector,
+    radius: f32,
+    rect: [i64; 4],
+}
+
+impl Bound {
+    fn in_row(&self, v: i64) -> bool {
+        self.rect[1] <= v && v <= self.rect[3]
+    }
+
+    /// The test that makes the item a candidate of the camera ray (see `trace_pixel`).
+    fn on_ray(&self, u: i64, origin: Vector, dir: Vector) -> bool {
+        if u < self.rect[0] || u > self.rect[2] {
+            return false;
+        }
+        let oc = origin - self.centre;
+        let b = oc.dot(dir);
+        let r = self.radius;
+        b * b - dir.length_squared() * (oc.length_squared() - r * r) >= 0.0
+    }
+
+    /// The test that makes the item a possible blocker of the projector ray (see
+    /// `in_projector_shadow`).
+    fn on_shadow_ray(&self, start: Vector, d: Vector) -> bool {
+        let oc = start - self.centre;
+        let b = oc.dot(d);
+        let r = self.radius;
+        !(b > r || b * b - (oc.length_squared() - r * r) < 0.0)
+    }
+}
+
+/// Renders the world from its camera, recasting only the pixels that items moved since the
+/// frame `cache` holds can have changed (everything when the camera or the items differ),
+/// and leaves this frame in `cache`.
+pub fn render_cached(
+    world: &SimWorld,
+    cache: &mut RenderCache,
+    frame: u64,
+) -> (Observation, InstanceImage) {
     let cam = &world.camera;
     let k = cam.intrinsics;
     let (w, h) = (k.width as usize, k.height as usize);
+    let poses: Vec<Pose> = world
+        .items
+        .iter()
+        .map(|it| *world.physics.bodies[it.body].position())
+        .collect();
+    let bound = |it: &super::world::SimItem, pose: &Pose| Bound {
+        centre: pose.translation,
+        radius: it.mesh.radius,
+        rect: screen_rect(cam, pose.translation, it.mesh.radius),
+    };
     let visible: Vec<Visible<'_>> = world
         .items
         .iter()
-        .map(|it| {
-            let pose = *world.physics.bodies[it.body].position();
-            Visible {
-                id: it.id.0 + 1,
-                pose,
-                inverse: pose.inverse(),
-                mesh: &it.mesh,
-                look: &it.look,
-                rect: screen_rect(cam, pose.translation, it.mesh.radius),
-            }
+        .zip(&poses)
+        .map(|(it, &pose)| Visible {
+            id: it.id.0 + 1,
+            pose,
+            inverse: pose.inverse(),
+            mesh: &it.mesh,
+            look: &it.look,
+            rect: screen_rect(cam, pose.translation, it.mesh.radius),
         })
         .filter(|v| v.rect[0] <= v.rect[2] && v.rect[1] <= v.rect[3])
         .collect();
+    // The items that moved, at their old and new poses; `None`: recast every pixel.
+    let reusable = cache.camera == Some(*cam)
+        && cache.poses.len() == poses.len()
+        && cache.pixels.len() == w * h;
+    let moved: Option<Vec<Bound>> = reusable.then(|| {
+        world
+            .items
+            .iter()
+            .zip(poses.iter().zip(&cache.poses))
+            .filter(|(_, (new, old))| new != old)
+            .flat_map(|(it, (new, old))| [bound(it, old), bound(it, new)])
+            .filter(|b| b.rect[0] <= b.rect[2] && b.rect[1] <= b.rect[3])
+            .collect()
+    });
+    if !reusable {
+        cache.pixels = vec![
+            Traced {
+                best: f32::MAX,
+                cos_inc: 0.0,
+                rgb: [0; 3],
+                id: 0,
+                shadow: 0,
+            };
+            w * h
+        ];
+    }
     let mut rgb = vec![[0u8; 3]; w * h];
     let mut depth = vec![f32::NAN; w * h];
     let mut ids = vec![0u16; w * h];
@@ -130,26 +244,55 @@ pub fn render(world: &SimWorld, frame: u64) -> (Observation, InstanceImage) {
     let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
     let column: Vec<f32> = (0..w).map(|u| ((u as f64 - k.cx) / k.fx) as f32).collect();
     let projector = axes[0] * PROJECTOR_BASELINE;
-    rgb.par_chunks_mut(w)
+    let origin = cam.pose.translation;
+    let recast = rgb
+        .par_chunks_mut(w)
         .zip(depth.par_chunks_mut(w))
         .zip(ids.par_chunks_mut(w))
+        .zip(cache.pixels.par_chunks_mut(w))
         .enumerate()
-        .for_each(|(v, ((rgb_row, depth_row), id_row))| {
+        .map(|(v, (((rgb_row, depth_row), id_row), traced_row))| {
             let row: Vec<&Visible<'_>> = visible
                 .iter()
                 .filter(|it| it.rect[1] <= v as i64 && v as i64 <= it.rect[3])
                 .collect();
+            // Moved items this row's camera or projector rays can reach; `None`: all.
+            let moved_here: Option<Vec<&Bound>> = moved
+                .as_ref()
+                .map(|m| m.iter().filter(|b| b.in_row(v as i64)).collect());
             let mut candidates = Vec::with_capacity(row.len());
             let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
+            let mut recast = 0;
             for u in 0..w {
                 let hash = seed ^ noise::mix((v * w + u) as u64);
                 let dir = row_dir + axes[0] * column[u];
-                let px = shade_pixel(cam, &row, u, dir, projector, hash, &mut candidates);
+                let cached = &mut traced_row[u];
+                let stale = moved_here.as_ref().is_none_or(|m| {
+                    let shadow_ray = (!m.is_empty() && cached.best < f32::MAX)
+                        .then(|| shadow_start(origin + dir * cached.best, origin + projector));
+                    m.iter().any(|b| {
+                        b.on_ray(u as i64, origin, dir)
+                            || shadow_ray.is_some_and(|(start, d, _)| b.on_shadow_ray(start, d))
+                    })
+                });
+                if stale {
+                    *cached = trace_pixel(cam, &row, u, dir, &mut candidates);
+                    recast += 1;
+                }
+                let best = cached.best;
+                let px = sense(cam, cached, hash, || {
+                    in_projector_shadow(origin + dir * best, origin + projector, &row)
+                });
                 rgb_row[u] = px.0;
                 depth_row[u] = px.1;
                 id_row[u] = px.2;
             }
-        });
+            recast
+        })
+        .sum();
+    cache.camera = Some(*cam);
+    cache.poses = poses;
+    cache.recast = recast;
     let obs = Observation {
         intrinsics: k,
         rgb,
@@ -201,17 +344,14 @@ fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
     ]
 }
 
-/// Colour, depth and instance id of the pixel in column `u` whose ray has direction `dir`.
-fn shade_pixel<'a>(
+/// What the ray of the pixel in column `u` (direction `dir`) hits, before the noise.
+fn trace_pixel<'a>(
     cam: &Camera,
     row: &[&'a Visible<'a>],
     u: usize,
     dir: Vector,
-    projector_offset: Vector,
-    hash: u64,
     candidates: &mut Vec<(f32, &'a Visible<'a>)>,
-) -> ([u8; 3], f32, u16) {
-    let k = &cam.intrinsics;
+) -> Traced {
     let origin = cam.pose.translation;
     let mut best = f32::MAX;
     let mut color = [0.0f32; 3];
@@ -279,20 +419,51 @@ fn shade_pixel<'a>(
         id = it.id;
     }
     if best == f32::MAX {
-        return ([0, 0, 0], f32::NAN, 0);
+        return Traced {
+            best,
+            cos_inc: 0.0,
+            rgb: [0; 3],
+            id: 0,
+            shadow: 0,
+        };
     }
     let lambert = 0.35 + 0.65 * normal.dot(LIGHT).max(0.0);
-    let rgb = color.map(|c| (c * lambert * 255.0).round().clamp(0.0, 255.0) as u8);
+    Traced {
+        best,
+        cos_inc: normal.dot(-dir.normalize()).abs(),
+        rgb: color.map(|c| (c * lambert * 255.0).round().clamp(0.0, 255.0) as u8),
+        id,
+        shadow: 0,
+    }
+}
+
+/// Colour, depth and instance id the sensor reports for a traced pixel: the Kinect's depth
+/// noise, quantisation and dropouts (`shadowed` is asked, and its answer kept in `traced`,
+/// only when no cheaper cause drops the depth first).
+fn sense(
+    cam: &Camera,
+    traced: &mut Traced,
+    hash: u64,
+    shadowed: impl FnOnce() -> bool,
+) -> ([u8; 3], f32, u16) {
+    let (rgb, id, best) = (traced.rgb, traced.id, traced.best);
+    if best == f32::MAX {
+        return ([0, 0, 0], f32::NAN, 0);
+    }
     let mut z = f64::from(best);
     if cam.noise {
-        let cos_inc = f64::from(normal.dot(-dir.normalize()).abs());
-        let hit = origin + dir * best;
-        let shadowed = || in_projector_shadow(hit, origin + projector_offset, row);
-        if cos_inc < 0.12 || noise::unit(hash) < 0.002 || shadowed() {
+        let cos_inc = f64::from(traced.cos_inc);
+        let shadow = || {
+            if traced.shadow == 0 {
+                traced.shadow = if shadowed() { 2 } else { 1 };
+            }
+            traced.shadow == 2
+        };
+        if cos_inc < 0.12 || noise::unit(hash) < 0.002 || shadow() {
             return (rgb, f32::NAN, id);
         }
         z += noise::axial_sigma(z, cos_inc) * noise::gaussian(hash);
-        z = noise::quantise(z, k.fx);
+        z = noise::quantise(z, cam.intrinsics.fx);
     }
     if !(0.4..=4.0).contains(&z) {
         return (rgb, f32::NAN, id);
@@ -304,11 +475,7 @@ fn shade_pixel<'a>(
 /// has no depth there (the shadow beside object edges). The projector sits beside the camera
 /// along its x axis, so epipolar lines are image rows and only items in this row can occlude.
 fn in_projector_shadow(hit: Vector, projector: Vector, row: &[&Visible<'_>]) -> bool {
-    let to_projector = projector - hit;
-    let length = to_projector.length();
-    let d = to_projector / length;
-    // Start 1 mm off the surface so that a surface facing the projector does not hit itself.
-    let start = hit + d * 0.001;
+    let (start, d, length) = shadow_start(hit, projector);
     row.iter().any(|it| {
         let oc = start - it.pose.translation;
         let b = oc.dot(d);
@@ -319,6 +486,15 @@ fn in_projector_shadow(hit: Vector, projector: Vector, row: &[&Visible<'_>]) -> 
         let ray = Ray::new(it.inverse * start, it.inverse.rotation * d);
         it.mesh.bvh.cast_local_ray(&ray, length, true).is_some()
     })
+}
+
+/// The projector ray of `hit`: its start 1 mm off the surface (so that a surface facing the
+/// projector does not hit itself), its direction and the distance to the projector.
+fn shadow_start(hit: Vector, projector: Vector) -> (Vector, Vector, f32) {
+    let to_projector = projector - hit;
+    let length = to_projector.length();
+    let d = to_projector / length;
+    (hit + d * 0.001, d, length)
 }
 
 /// Barycentric weights of `p` in triangle (a, b, c), clamped to the triangle.
@@ -365,6 +541,49 @@ mod tests {
         assert!((45.0..=60.0).contains(&depression), "{depression}");
         let distance = cam.pose.translation.length();
         assert!((0.7..=1.0).contains(&distance), "{distance}");
+    }
+
+    #[test]
+    fn a_frame_rendered_from_the_cache_is_the_frame_rendered_afresh() {
+        use crate::robot::sim::{Scene, SimRobot};
+        use crate::robot::{PushCommand, Robot};
+        use nalgebra::{Point2, Vector2};
+
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/demo.toml");
+        let mut robot = SimRobot::new(Scene::load(path).unwrap()).unwrap();
+        let first = robot.world_mut().render_with_truth();
+        let pixels = first.0.depth.len();
+        assert_eq!(robot.world().render_cache.recast(), pixels);
+        for (i, dx) in [(0, 1.0), (1, -1.0), (2, 1.0)] {
+            // Push item i from beside it: the pushed items move, the others sleep.
+            let p = robot.items()[i].position;
+            robot
+                .push(&PushCommand {
+                    start: Point2::new(p[0] - 0.07 * dx, p[1]),
+                    direction: Vector2::new(dx, 0.0),
+                    length: 0.04,
+                    height: 0.015,
+                })
+                .unwrap();
+            let frame = robot.world().frame;
+            let (fresh, fresh_ids) = render(robot.world(), frame);
+            let (cached, cached_ids) = robot.world_mut().render_with_truth();
+            assert_eq!(cached.rgb, fresh.rgb);
+            let bits = |d: &[f32]| d.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&cached.depth), bits(&fresh.depth));
+            assert_eq!(cached_ids.ids, fresh_ids.ids);
+            let recast = robot.world().render_cache.recast();
+            assert!(
+                recast > 0 && recast < pixels / 2,
+                "push {i}: {recast} of {pixels}"
+            );
+        }
+        // A frame with nothing moved recasts nothing, and its noise is still new.
+        let bits = |d: &[f32]| d.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+        let again = robot.world_mut().render_with_truth().0;
+        assert_eq!(robot.world().render_cache.recast(), 0);
+        let next = robot.world_mut().render_with_truth().0;
+        assert_ne!(bits(&again.depth), bits(&next.depth));
     }
 
     #[test]

@@ -81,7 +81,9 @@ impl SimWorld {
     /// Renders one frame with its instance-id image (ground truth, for evaluation only).
     /// Each call is a new frame with fresh sensor noise; the sequence is seeded.
     pub fn render_with_truth(&mut self) -> (crate::observation::Observation, InstanceImage) {
-        let out = camera::render(self, self.frame);
+        let mut cache = std::mem::take(&mut self.render_cache);
+        let out = camera::render_cached(self, &mut cache, self.frame);
+        self.render_cache = cache;
         self.frame += 1;
         out
     }

@@ -76,6 +76,8 @@ pub struct SimWorld {
     /// Simulated physics time, seconds.
     pub time: f64,
     pub(crate) frame: u64,
+    /// The last head-camera frame's rays (see [`super::camera::RenderCache`]).
+    pub(crate) render_cache: super::camera::RenderCache,
     /// Whether rolling resistance acts (off while a pile is dropped: the build's heavy
     /// damping settles it; on for the robot's actions).
     pub rolling_resistance: bool,
@@ -115,6 +117,7 @@ impl SimWorld {
             seed: scene.seed,
             time: 0.0,
             frame: 0,
+            render_cache: Default::default(),
             rolling_resistance: true,
         }
     }
