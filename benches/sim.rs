@@ -1,4 +1,5 @@
-//! Simulator benchmarks: a 640 x 480 RGB-D render, pile settling and one push.
+//! Simulator benchmarks: a 640 x 480 RGB-D render (whole, and reusing the last frame's
+//! hits), pile settling and one push.
 //!
 //! `CARGO_TARGET_DIR=/work/target-sim cargo bench --bench sim`
 
@@ -7,14 +8,21 @@ use std::hint::black_box;
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::{Point2, Vector2};
 use pile::robot::sim::pile::build;
-use pile::robot::sim::{Scene, SimRobot};
+use pile::robot::sim::{Scene, SimRobot, camera};
 use pile::robot::{PushCommand, Robot};
 
 fn render(c: &mut Criterion) {
     for name in ["demo", "fig8a"] {
         let scene = Scene::load(format!("scenes/{name}.toml")).unwrap();
         let (mut world, _) = build(&scene).unwrap();
+        // A whole frame: every ray cast.
         c.bench_function(&format!("render 640x480 {name}"), |b| {
+            b.iter(|| black_box(camera::render(&world, 1)))
+        });
+        // The loop's next frame when nothing moved: every hit reused, the noise drawn afresh
+        // (the floor of an observation; after a push, the pixels items that moved can reach
+        // are recast on top of it).
+        c.bench_function(&format!("render 640x480 {name} nothing moved"), |b| {
             b.iter(|| black_box(world.render_with_truth()))
         });
     }
