@@ -90,14 +90,14 @@ impl Camera {
     }
 }
 
-/// An item prepared for one frame: its pose and screen rectangle.
+/// An item prepared for one frame: its pose and its bounding sphere on the screen.
 struct Visible<'a> {
     id: u16,
     pose: Pose,
     inverse: Pose,
     mesh: &'a super::mesh::RenderMesh,
     look: &'a super::scene::Look,
-    rect: [i64; 4],
+    bound: Bound,
 }
 
 /// Renders the world from its camera: the observation and the instance-id ground truth.
@@ -140,7 +140,9 @@ impl RenderCache {
     }
 }
 
-/// An item's bounding sphere and screen rectangle, as the renderer tests them.
+/// An item's bounding sphere and screen rectangle at one pose: the tests that decide which
+/// items a pixel's rays are cast against, shared by the renderer and by the cache's test of
+/// what an item that moved can have changed.
 #[derive(Debug, Clone, Copy)]
 struct Bound {
     centre: Vector,
@@ -149,23 +151,37 @@ struct Bound {
 }
 
 impl Bound {
+    fn new(cam: &Camera, mesh: &super::mesh::RenderMesh, pose: &Pose) -> Bound {
+        Bound {
+            centre: pose.translation,
+            radius: mesh.radius,
+            rect: screen_rect(cam, pose.translation, mesh.radius),
+        }
+    }
+
+    fn on_screen(&self) -> bool {
+        self.rect[0] <= self.rect[2] && self.rect[1] <= self.rect[3]
+    }
+
     fn in_row(&self, v: i64) -> bool {
         self.rect[1] <= v && v <= self.rect[3]
     }
 
-    /// The test that makes the item a candidate of the camera ray (see `trace_pixel`).
-    fn on_ray(&self, u: i64, origin: Vector, dir: Vector) -> bool {
+    /// Where the camera ray of column `u` enters the sphere, when the item is a candidate
+    /// of that ray.
+    fn entry(&self, u: i64, origin: Vector, dir: Vector) -> Option<f32> {
         if u < self.rect[0] || u > self.rect[2] {
-            return false;
+            return None;
         }
         let oc = origin - self.centre;
         let b = oc.dot(dir);
         let r = self.radius;
-        b * b - dir.length_squared() * (oc.length_squared() - r * r) >= 0.0
+        let dd = dir.length_squared();
+        let disc = b * b - dd * (oc.length_squared() - r * r);
+        (disc >= 0.0).then(|| (-b - disc.sqrt()) / dd)
     }
 
-    /// The test that makes the item a possible blocker of the projector ray (see
-    /// `in_projector_shadow`).
+    /// Whether the item is a possible blocker of the projector ray from `start` along `d`.
     fn on_shadow_ray(&self, start: Vector, d: Vector) -> bool {
         let oc = start - self.centre;
         let b = oc.dot(d);
@@ -190,11 +206,6 @@ pub fn render_cached(
         .iter()
         .map(|it| *world.physics.bodies[it.body].position())
         .collect();
-    let bound = |it: &super::world::SimItem, pose: &Pose| Bound {
-        centre: pose.translation,
-        radius: it.mesh.radius,
-        rect: screen_rect(cam, pose.translation, it.mesh.radius),
-    };
     let visible: Vec<Visible<'_>> = world
         .items
         .iter()
@@ -205,9 +216,9 @@ pub fn render_cached(
             inverse: pose.inverse(),
             mesh: &it.mesh,
             look: &it.look,
-            rect: screen_rect(cam, pose.translation, it.mesh.radius),
+            bound: Bound::new(cam, &it.mesh, &pose),
         })
-        .filter(|v| v.rect[0] <= v.rect[2] && v.rect[1] <= v.rect[3])
+        .filter(|v| v.bound.on_screen())
         .collect();
     // The items that moved, at their old and new poses; `None`: recast every pixel.
     let reusable = cache.camera == Some(*cam)
@@ -219,8 +230,8 @@ pub fn render_cached(
             .iter()
             .zip(poses.iter().zip(&cache.poses))
             .filter(|(_, (new, old))| new != old)
-            .flat_map(|(it, (new, old))| [bound(it, old), bound(it, new)])
-            .filter(|b| b.rect[0] <= b.rect[2] && b.rect[1] <= b.rect[3])
+            .flat_map(|(it, (new, old))| [old, new].map(|p| Bound::new(cam, &it.mesh, p)))
+            .filter(Bound::on_screen)
             .collect()
     });
     if !reusable {
@@ -254,7 +265,7 @@ pub fn render_cached(
         .map(|(v, (((rgb_row, depth_row), id_row), traced_row))| {
             let row: Vec<&Visible<'_>> = visible
                 .iter()
-                .filter(|it| it.rect[1] <= v as i64 && v as i64 <= it.rect[3])
+                .filter(|it| it.bound.in_row(v as i64))
                 .collect();
             // Moved items this row's camera or projector rays can reach; `None`: all.
             let moved_here: Option<Vec<&Bound>> = moved
@@ -271,7 +282,7 @@ pub fn render_cached(
                     let shadow_ray = (!m.is_empty() && cached.best < f32::MAX)
                         .then(|| shadow_start(origin + dir * cached.best, origin + projector));
                     m.iter().any(|b| {
-                        b.on_ray(u as i64, origin, dir)
+                        b.entry(u as i64, origin, dir).is_some()
                             || shadow_ray.is_some_and(|(start, d, _)| b.on_shadow_ray(start, d))
                     })
                 });
@@ -373,20 +384,10 @@ fn trace_pixel<'a>(
     // Candidates whose bounding sphere the ray enters, nearest entry first: once a hit is
     // nearer than the next entry, the items behind cannot be seen and are never cast.
     candidates.clear();
-    let dd = dir.length_squared();
-    for it in row {
-        let ui = u as i64;
-        if ui < it.rect[0] || ui > it.rect[2] {
-            continue;
-        }
-        let oc = origin - it.pose.translation;
-        let b = oc.dot(dir);
-        let r = it.mesh.radius;
-        let disc = b * b - dd * (oc.length_squared() - r * r);
-        if disc >= 0.0 {
-            candidates.push(((-b - disc.sqrt()) / dd, *it));
-        }
-    }
+    candidates.extend(
+        row.iter()
+            .filter_map(|&it| Some((it.bound.entry(u as i64, origin, dir)?, it))),
+    );
     candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut hit_item = None;
     for &(entry, it) in candidates.iter() {
@@ -477,10 +478,7 @@ fn sense(
 fn in_projector_shadow(hit: Vector, projector: Vector, row: &[&Visible<'_>]) -> bool {
     let (start, d, length) = shadow_start(hit, projector);
     row.iter().any(|it| {
-        let oc = start - it.pose.translation;
-        let b = oc.dot(d);
-        let r = it.mesh.radius;
-        if b > r || b * b - (oc.length_squared() - r * r) < 0.0 {
+        if !it.bound.on_shadow_ray(start, d) {
             return false;
         }
         let ray = Ray::new(it.inverse * start, it.inverse.rotation * d);
