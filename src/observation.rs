@@ -75,6 +75,19 @@ pub struct Observation {
 }
 
 impl Observation {
+    /// A frame of this camera with no return on any pixel (black, depth `NaN`), without a
+    /// pose, taken at time 0: what a frame is filled in from.
+    pub fn blank(intrinsics: Intrinsics) -> Observation {
+        let n = (intrinsics.width * intrinsics.height) as usize;
+        Observation {
+            intrinsics,
+            rgb: vec![[0; 3]; n],
+            depth: vec![f32::NAN; n],
+            camera_pose: None,
+            stamp: 0.0,
+        }
+    }
+
     /// Pixel index of (u, v).
     pub fn index(&self, u: u32, v: u32) -> usize {
         (v * self.intrinsics.width + u) as usize

@@ -11,7 +11,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 
-use crate::observation::Observation;
+use crate::observation::{Intrinsics, Observation};
 
 use super::cloud::Cloud;
 use super::visibility::{VisibilityParams, faces_camera};
@@ -228,6 +228,38 @@ impl<'a> PreparedAfter<'a> {
     }
 }
 
+/// The after-image pixels that can hold a point within the match radius of a moved point.
+struct Window {
+    /// The moved point's own pixel.
+    centre: (i64, i64),
+    /// First and last column, clipped to the image (first > last: none).
+    columns: (i64, i64),
+    /// First and last row, clipped likewise.
+    rows: (i64, i64),
+    /// The squared match radius at the point's depth.
+    r2: f32,
+}
+
+impl Window {
+    /// The window of `q` (camera frame, in front of the camera) in an image of `k`.
+    fn around(q: &Point3<f32>, k: &Intrinsics, params: &DenseParams) -> Window {
+        let fx = k.fx as f32;
+        let u = fx * q.x / q.z + k.cx as f32;
+        let v = k.fy as f32 * q.y / q.z + k.cy as f32;
+        let radius = params.radius.max(params.min_radius_px * q.z / fx);
+        // Half-size of the window covering the ball's projection (+1 for rounding).
+        let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
+        let (uc, vc) = (u.round() as i64, v.round() as i64);
+        let (w, h) = (i64::from(k.width), i64::from(k.height));
+        Window {
+            centre: (uc, vc),
+            columns: ((uc - half).max(0), (uc + half).min(w - 1)),
+            rows: ((vc - half).max(0), (vc + half).min(h - 1)),
+            r2: radius * radius,
+        }
+    }
+}
+
 /// Fraction of `before` (evaluation frame, already subsampled) matched under `transform`,
 /// every point counted (the paper's fraction). 0 for an empty cloud.
 pub fn match_fraction(
@@ -275,7 +307,6 @@ pub fn dense_match(
     let k = obs.intrinsics;
     let (w, h) = (k.width as i64, k.height as i64);
     let to_camera = (after.eval_from_camera.inverse() * transform).cast::<f32>();
-    let fx = k.fx as f32;
     let c2 = params.color_tolerance * params.color_tolerance;
     let (mut matched, mut hidden) = (0usize, 0usize);
     for (j, (p, color)) in before.points.iter().zip(&before.colors).enumerate() {
@@ -284,19 +315,14 @@ pub fn dense_match(
             hidden += 1;
             continue;
         }
-        let u = fx * q.x / q.z + k.cx as f32;
-        let v = k.fy as f32 * q.y / q.z + k.cy as f32;
-        let radius = params.radius.max(params.min_radius_px * q.z / fx);
-        let r2 = radius * radius;
-        // Half-size of the window covering the ball's projection (+1 for rounding).
-        let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
-        let (uc, vc) = (u.round() as i64, v.round() as i64);
+        let win = Window::around(&q, &k, params);
+        let (uc, vc) = win.centre;
         let hit = prepared.any_near(
-            ((uc - half).max(0), (uc + half).min(w - 1)),
-            ((vc - half).max(0), (vc + half).min(h - 1)),
+            win.columns,
+            win.rows,
             vc,
             &q,
-            r2,
+            win.r2,
             color,
             c2,
             params.shading,
@@ -378,9 +404,8 @@ mod prepared_tests {
     ) -> usize {
         let obs = after.observation;
         let k = obs.intrinsics;
-        let (w, h) = (k.width as i64, k.height as i64);
+        let w = k.width as i64;
         let to_camera = (after.eval_from_camera.inverse() * t).cast::<f32>();
-        let fx = k.fx as f32;
         let c2 = p.color_tolerance * p.color_tolerance;
         let mut matched = 0;
         for (q, color) in before.points.iter().zip(&before.colors) {
@@ -388,13 +413,9 @@ mod prepared_tests {
             if q.z <= 0.0 {
                 continue;
             }
-            let u = fx * q.x / q.z + k.cx as f32;
-            let v = k.fy as f32 * q.y / q.z + k.cy as f32;
-            let radius = p.radius.max(p.min_radius_px * q.z / fx);
-            let half = ((radius * fx / (q.z - radius).max(1e-3)).ceil() as i64 + 1).min(12);
-            let (uc, vc) = (u.round() as i64, v.round() as i64);
-            let hit = ((vc - half).max(0)..=(vc + half).min(h - 1)).any(|y| {
-                ((uc - half).max(0)..=(uc + half).min(w - 1)).any(|x| {
+            let win = Window::around(&q, &k, p);
+            let hit = (win.rows.0..=win.rows.1).any(|y| {
+                (win.columns.0..=win.columns.1).any(|x| {
                     let i = (y * w + x) as usize;
                     let z = obs.depth[i];
                     if after.mask.is_some_and(|m| !m[i]) || z.is_nan() || z <= 0.0 {
@@ -403,7 +424,7 @@ mod prepared_tests {
                     let px = (x as f32 - k.cx as f32) * z / k.fx as f32;
                     let py = (y as f32 - k.cy as f32) * z / k.fy as f32;
                     let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
-                    d2 <= radius * radius && color_distance2(color, &obs.rgb[i], p.shading) <= c2
+                    d2 <= win.r2 && color_distance2(color, &obs.rgb[i], p.shading) <= c2
                 })
             });
             matched += usize::from(hit);
@@ -424,13 +445,7 @@ mod prepared_tests {
         };
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = 80 * 60;
-        let mut obs = Observation {
-            intrinsics: k,
-            rgb: vec![[0; 3]; n],
-            depth: vec![f32::NAN; n],
-            camera_pose: None,
-            stamp: 0.0,
-        };
+        let mut obs = Observation::blank(k);
         let mut before = Cloud::default();
         let mut mask = vec![false; n];
         for (i, in_mask) in mask.iter_mut().enumerate() {

@@ -273,14 +273,7 @@ fn organized(
 /// An unorganized cloud, z-buffered into a Kinect v1 image.
 fn projected(xyz: &[[f32; 3]], rgb: &[[u8; 3]]) -> Observation {
     let k = Intrinsics::KINECT_V1;
-    let n = (k.width * k.height) as usize;
-    let mut obs = Observation {
-        intrinsics: k,
-        rgb: vec![[0; 3]; n],
-        depth: vec![f32::NAN; n],
-        camera_pose: None,
-        stamp: 0.0,
-    };
+    let mut obs = Observation::blank(k);
     for (p, c) in xyz.iter().zip(rgb) {
         let q = nalgebra::Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
         let Some((u, v)) = k.project(&q) else {
