@@ -41,6 +41,9 @@ pub struct Args {
     /// Candidate floors of a single push's ratio, chosen on the validation sequences.
     #[arg(long, num_args = 1.., default_values_t = TrainOptions::default().floors)]
     floors: Vec<f64>,
+    /// Histogram bin edges over the match fraction: increasing, from 0 to 1.
+    #[arg(long, num_args = 2.., default_values_t = TrainOptions::default().edges)]
+    edges: Vec<f64>,
     /// A motion class with fewer pushes than this of either label is left uninformative.
     #[arg(long, default_value_t = TrainOptions::default().min_per_label)]
     min_per_label: usize,
@@ -77,9 +80,17 @@ fn try_run(args: &Args) -> Result<(), ExperimentError> {
         threshold: args.threshold,
         min_per_label: args.min_per_label,
         floors: args.floors.clone(),
+        edges: args.edges.clone(),
         jobs: args.jobs.unwrap_or_else(cores),
         ..defaults
     };
+    let (first, last) = (args.edges.first(), args.edges.last());
+    if first != Some(&0.0) || last != Some(&1.0) || args.edges.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(ExperimentError::BadOption(format!(
+            "--edges must increase from 0 to 1, got {:?}",
+            args.edges
+        )));
+    }
     options.record.downscale = args.downscale;
     options.record.heap_pushes = args.heap_pushes;
     if !args.scenes.is_empty() {
