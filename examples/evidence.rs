@@ -225,6 +225,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             b.map_or("-", |b| match b.source {
                                 Source::Sparse => "sparse",
                                 Source::Shape => "shape",
+                                Source::Refined => "refined",
                             }),
                             b.map_or(f64::NAN, |b| b.match_fraction),
                             b.map_or(f64::NAN, |b| b.plain_fraction),

@@ -245,6 +245,9 @@ fn item4_shape_options_out_of_range_are_check_errors() {
         "max_rotation = 400deg",
         "rotations = 1000000000",
         "match_radius = 0mm",
+        "refine = 21",
+        "refine = -1",
+        "refine = 1.5",
     ] {
         let d = shape(options, "")
             .err()
@@ -258,6 +261,9 @@ fn item4_shape_options_out_of_range_are_check_errors() {
         );
     }
     shape("max_rotation = 10deg, rotations = 20", "").expect("in range");
+    // No refinement (the paper's evaluation) is a count of 0.
+    shape("refine = 0", "").expect("refine = 0 accepted");
+    shape("refine = 20", "").expect("refine = 20 accepted");
 }
 
 #[test]

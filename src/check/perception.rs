@@ -137,7 +137,10 @@ impl Checker {
                 );
                 continue;
             }
+            // A count is at least 1 unless its range admits 0 (`refine = 0`: no
+            // refinement), which the range test below then checks.
             if option.ty == Type::Count
+                && option.range.is_none_or(|(low, _)| low >= 1.0)
                 && let Some(Literal::Number(v)) = literal_value
                 && (v < 1.0 || v.fract() != 0.0)
             {

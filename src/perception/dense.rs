@@ -226,10 +226,44 @@ impl<'a> PreparedAfter<'a> {
                 || (d > 0 && centre - d >= y0 && row_has(centre - d))
         })
     }
+
+    /// The point of `win` nearest to `q` (camera frame) among those that would match it:
+    /// within the window's radius and of a colour within `c2` of `color`.
+    pub(super) fn nearest(
+        &self,
+        win: &Window,
+        q: &Point3<f32>,
+        color: &[u8; 3],
+        c2: f32,
+        shading: Option<f32>,
+    ) -> Option<Point3<f32>> {
+        let y0 = win.rows.0.max(self.first_row);
+        let y1 = win.rows.1.min(self.first_row + self.rows.len() as i64 - 1);
+        let mut best: Option<(f32, [f32; 3])> = None;
+        for y in y0..=y1 {
+            let span = self.rows[(y - self.first_row) as usize];
+            let (a, b) = (win.columns.0.max(span.lo), win.columns.1.min(span.hi));
+            if a > b {
+                continue;
+            }
+            let base = span.start as i64 - span.lo;
+            for pt in &self.points[(base + a) as usize..=(base + b) as usize] {
+                let [px, py, z] = pt.p;
+                let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
+                if d2 <= win.r2
+                    && best.is_none_or(|(b, _)| d2 < b)
+                    && color_distance2(color, &pt.rgb, shading) <= c2
+                {
+                    best = Some((d2, pt.p));
+                }
+            }
+        }
+        best.map(|(_, [x, y, z])| Point3::new(x, y, z))
+    }
 }
 
 /// The after-image pixels that can hold a point within the match radius of a moved point.
-struct Window {
+pub(super) struct Window {
     /// The moved point's own pixel.
     centre: (i64, i64),
     /// First and last column, clipped to the image (first > last: none).
@@ -242,7 +276,7 @@ struct Window {
 
 impl Window {
     /// The window of `q` (camera frame, in front of the camera) in an image of `k`.
-    fn around(q: &Point3<f32>, k: &Intrinsics, params: &DenseParams) -> Window {
+    pub(super) fn around(q: &Point3<f32>, k: &Intrinsics, params: &DenseParams) -> Window {
         let fx = k.fx as f32;
         let u = fx * q.x / q.z + k.cx as f32;
         let v = k.fy as f32 * q.y / q.z + k.cy as f32;

@@ -10,6 +10,7 @@ use super::dense::{AfterView, DenseParams, PreparedAfter, dense_match, subsample
 use super::error::PerceptionError;
 use super::features::{FeatureParams, track};
 use super::matching::{MatchParams, Topology, match_target};
+use super::refine::refine;
 use super::rigid::{RigidParams, cascaded_ransac};
 use super::shape::{ShapeParams, shape_candidates};
 use super::units::{SceneState, UnitId};
@@ -51,6 +52,8 @@ pub enum Source {
     Sparse,
     /// Shape-based alignment.
     Shape,
+    /// The best of the others, refined by ICP steps ([`super::refine`]).
+    Refined,
 }
 
 /// When [`Module::Sparse`] also evaluates the shape-based candidates; the best of both is
@@ -91,6 +94,8 @@ pub struct EvaluateParams {
     /// When the sparse module adds the shape module's candidates (never for an unmoved
     /// target); default [`ShapeFallback::WhenNone`].
     pub shape_fallback: ShapeFallback,
+    /// ICP steps that refine the best candidate of a moved unit (0 = none, the paper).
+    pub refine: usize,
 }
 
 impl Default for EvaluateParams {
@@ -104,6 +109,7 @@ impl Default for EvaluateParams {
             dense: DenseParams::default(),
             min_target_points: 20,
             shape_fallback: ShapeFallback::default(),
+            refine: 3,
         }
     }
 }
@@ -359,6 +365,19 @@ pub fn evaluate(
         if more {
             let extra = shape(&ev);
             run(&mut ev, extra);
+        }
+    }
+    // The best motion, refined: kept as one more candidate, so it counts only when it
+    // matches better.
+    let unit = matches!(target, Target::Unit(_));
+    if let Some(best) = ev
+        .best()
+        .filter(|b| unit && moved && b.match_fraction < 1.0)
+    {
+        let (start, inliers) = (best.transform, best.inliers);
+        let prepared = prepared.get_or_init(|| PreparedAfter::new(view));
+        if let Some(t) = refine(&sample, &start, prepared, dense_params, params.refine) {
+            run(&mut ev, vec![(t, inliers, Source::Refined)]);
         }
     }
     ev.image_motion_px = ev.best().and_then(|b| {

@@ -55,6 +55,7 @@ pub mod organised;
 pub mod pcd;
 pub mod placement;
 pub mod plane;
+pub mod refine;
 pub mod rigid;
 pub mod segment;
 pub mod shape;
