@@ -283,3 +283,27 @@ fn train_without_multi_item_piles_says_what_is_missing() {
     assert!(e.contains("single-item and multi-item"), "{e}");
     assert!(!dir.join("m.toml").exists());
 }
+
+#[test]
+fn train_rejects_bin_edges_that_do_not_increase_from_0_to_1() {
+    let dir = out_dir("train-edges");
+    let model = dir.join("m.toml");
+    for edges in [
+        &["0", "0.5", "0.4", "1"][..],
+        &["0.1", "1"],
+        &["0", "0.9"],
+        &["0", "0.5", "0.5", "1"],
+    ] {
+        let mut args = vec!["train", "--edges"];
+        args.extend_from_slice(edges);
+        args.extend(["--out", model.to_str().unwrap()]);
+        let o = pile(&args);
+        assert_eq!(o.status.code(), Some(1), "{edges:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            e.contains("--edges must increase from 0 to 1"),
+            "{edges:?}: {e}"
+        );
+        assert!(!model.exists(), "{edges:?}");
+    }
+}
