@@ -9,6 +9,7 @@ use pile::eval::Interpreter;
 use pile::experiment::Scoring;
 use pile::framework::trace::ActRow;
 use pile::framework::{EpisodeOptions, Event, MemorySink, Observers, run_episode, trace};
+use pile::perception::Source;
 use pile::robot::sim::{Scene, SimRobot};
 use pile::vocab::EndReason;
 
@@ -75,6 +76,28 @@ fn traces_of_the_shipped_strategies() {
             .trim_end_matches(".pile");
         insta::assert_snapshot!(format!("trace_{name}"), text(&events));
         replay_reproduces(file, &events);
+        // The trace says which module's motion each evaluation rests on.
+        let sources: Vec<Option<Source>> = events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Evaluate { evaluation, .. } => {
+                    assert_eq!(
+                        evaluation.source.is_some(),
+                        evaluation.match_fraction.is_some(),
+                        "{file}: {evaluation:?}"
+                    );
+                    evaluation.match_fraction.map(|_| evaluation.source)
+                }
+                _ => None,
+            })
+            .collect();
+        if name == "adaptive" {
+            assert!(sources.contains(&Some(Source::Sparse)), "{sources:?}");
+            assert!(sources.contains(&Some(Source::Refined)), "{sources:?}");
+        }
+        if name == "shape_based" {
+            assert!(!sources.contains(&Some(Source::Sparse)), "{sources:?}");
+        }
         if name == "adaptive" {
             // The explanations of the first cycles, one line per clause and per part.
             let early: String = events

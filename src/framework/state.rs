@@ -153,6 +153,7 @@ impl LoopState {
             rotation_deg: evidence.rotation_deg(),
             match_fraction,
             candidates: evidence.candidates.len() as u32,
+            source: evidence.best().map(|b| b.source),
             motion: last.motion,
             ratio: last.ratio,
             cumulative_ratio: self.tracked().map_or(1.0, |(_, m)| m.ratio.ratio),

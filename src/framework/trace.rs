@@ -127,6 +127,10 @@ pub struct EvaluationRow {
     pub match_fraction: Option<f64>,
     /// Candidate transforms evaluated.
     pub candidates: u32,
+    /// Where the best transform came from (`sparse`, `shape`, `refined`); absent in traces
+    /// written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<crate::perception::Source>,
     /// Motion class of the best transform.
     pub motion: Motion,
     /// This push's likelihood ratio.

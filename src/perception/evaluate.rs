@@ -45,7 +45,7 @@ pub enum Module {
 }
 
 /// Where a candidate motion came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Source {
     /// Sparse correspondences and cascaded RANSAC.

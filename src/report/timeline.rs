@@ -225,6 +225,7 @@ mod tests {
                 rotation_deg: Some(1.0),
                 match_fraction: Some(0.9),
                 candidates: 3,
+                source: None,
                 motion: Motion::Large,
                 ratio: 2.0,
                 cumulative_ratio,
