@@ -8,7 +8,9 @@
 //! match it (the dense match's radius and colour test), and fits the rigid motion of those
 //! pairs (Kabsch). Only one rigid motion is fitted, so two items that moved differently
 //! still cannot both match: refinement corrects an inaccurate transform, it does not make
-//! one out of several.
+//! one out of several. Two items that moved nearly as one do match better after it, and
+//! a finely speckled ball is capped by its colour test, not by its transform (both measured
+//! in `docs/evidence.md`).
 
 use nalgebra::{Isometry3, Point3};
 
