@@ -185,41 +185,45 @@ impl<'a> PreparedAfter<'a> {
         &self.view
     }
 
-    /// Whether a usable pixel of rows `y0..=y1`, columns `x0..=x1` holds a point within
-    /// `r2` (squared metres) of `q` whose colour is within `c2` of `color`. Rows are tried
-    /// from `centre` outwards: a matched point is most often found near its own pixel.
-    #[allow(clippy::too_many_arguments)]
+    /// Rows of `rows` that hold prepared points, clipped to them; `None` when none do.
+    fn clip_rows(&self, (y0, y1): (i64, i64)) -> Option<(i64, i64)> {
+        let (y0, y1) = (
+            y0.max(self.first_row),
+            y1.min(self.first_row + self.rows.len() as i64 - 1),
+        );
+        (y0 <= y1).then_some((y0, y1))
+    }
+
+    /// The prepared points of row `y` (inside the prepared band) in columns `x0..=x1`.
+    fn row(&self, y: i64, (x0, x1): (i64, i64)) -> &[AfterPoint] {
+        let span = self.rows[(y - self.first_row) as usize];
+        let (a, b) = (x0.max(span.lo), x1.min(span.hi));
+        if a > b {
+            return &[];
+        }
+        let base = span.start as i64 - span.lo;
+        &self.points[(base + a) as usize..=(base + b) as usize]
+    }
+
+    /// Whether a usable pixel of `win` holds a point within the window's radius of `q`
+    /// whose colour is within `c2` of `color`. Rows are tried from the point's own row
+    /// outwards: a matched point is most often found near its own pixel.
     fn any_near(
         &self,
-        (x0, x1): (i64, i64),
-        (y0, y1): (i64, i64),
-        centre: i64,
+        win: &Window,
         q: &Point3<f32>,
-        r2: f32,
         color: &[u8; 3],
         c2: f32,
         shading: Option<f32>,
     ) -> bool {
-        let y0 = y0.max(self.first_row);
-        let y1 = y1.min(self.first_row + self.rows.len() as i64 - 1);
-        if y0 > y1 {
+        let Some((y0, y1)) = self.clip_rows(win.rows) else {
             return false;
-        }
-        let centre = centre.clamp(y0, y1);
+        };
+        let centre = win.centre.1.clamp(y0, y1);
         let row_has = |y: i64| {
-            let span = self.rows[(y - self.first_row) as usize];
-            let (a, b) = (x0.max(span.lo), x1.min(span.hi));
-            if a > b {
-                return false;
-            }
-            let base = span.start as i64 - span.lo;
-            self.points[(base + a) as usize..=(base + b) as usize]
-                .iter()
-                .any(|pt| {
-                    let [px, py, z] = pt.p;
-                    let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
-                    d2 <= r2 && color_distance2(color, &pt.rgb, shading) <= c2
-                })
+            self.row(y, win.columns).iter().any(|pt| {
+                pt.distance2(q) <= win.r2 && color_distance2(color, &pt.rgb, shading) <= c2
+            })
         };
         (0..=(centre - y0).max(y1 - centre)).any(|d| {
             (centre + d <= y1 && row_has(centre + d))
@@ -237,28 +241,26 @@ impl<'a> PreparedAfter<'a> {
         c2: f32,
         shading: Option<f32>,
     ) -> Option<Point3<f32>> {
-        let y0 = win.rows.0.max(self.first_row);
-        let y1 = win.rows.1.min(self.first_row + self.rows.len() as i64 - 1);
+        let (y0, y1) = self.clip_rows(win.rows)?;
         let mut best: Option<(f32, [f32; 3])> = None;
-        for y in y0..=y1 {
-            let span = self.rows[(y - self.first_row) as usize];
-            let (a, b) = (win.columns.0.max(span.lo), win.columns.1.min(span.hi));
-            if a > b {
-                continue;
-            }
-            let base = span.start as i64 - span.lo;
-            for pt in &self.points[(base + a) as usize..=(base + b) as usize] {
-                let [px, py, z] = pt.p;
-                let d2 = (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2);
-                if d2 <= win.r2
-                    && best.is_none_or(|(b, _)| d2 < b)
-                    && color_distance2(color, &pt.rgb, shading) <= c2
-                {
-                    best = Some((d2, pt.p));
-                }
+        for pt in (y0..=y1).flat_map(|y| self.row(y, win.columns)) {
+            let d2 = pt.distance2(q);
+            if d2 <= win.r2
+                && best.is_none_or(|(b, _)| d2 < b)
+                && color_distance2(color, &pt.rgb, shading) <= c2
+            {
+                best = Some((d2, pt.p));
             }
         }
         best.map(|(_, [x, y, z])| Point3::new(x, y, z))
+    }
+}
+
+impl AfterPoint {
+    /// Squared distance to `q`, camera frame.
+    fn distance2(&self, q: &Point3<f32>) -> f32 {
+        let [px, py, z] = self.p;
+        (px - q.x).powi(2) + (py - q.y).powi(2) + (z - q.z).powi(2)
     }
 }
 
@@ -351,16 +353,7 @@ pub fn dense_match(
         }
         let win = Window::around(&q, &k, params);
         let (uc, vc) = win.centre;
-        let hit = prepared.any_near(
-            win.columns,
-            win.rows,
-            vc,
-            &q,
-            win.r2,
-            color,
-            c2,
-            params.shading,
-        );
+        let hit = prepared.any_near(&win, &q, color, c2, params.shading);
         if hit {
             matched += 1;
         } else if vis.enabled {
