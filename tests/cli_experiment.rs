@@ -293,6 +293,7 @@ fn train_rejects_bin_edges_that_do_not_increase_from_0_to_1() {
         &["0.1", "1"],
         &["0", "0.9"],
         &["0", "0.5", "0.5", "1"],
+        &["0", "NaN", "1"],
     ] {
         let mut args = vec!["train", "--edges"];
         args.extend_from_slice(edges);

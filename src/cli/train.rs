@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use pile::experiment::{ExperimentError, TrainOptions, train};
+use pile::perception::likelihood::check_edges;
 
 use super::output::{bar, command_line, cores, fail, write};
 
@@ -84,10 +85,14 @@ fn try_run(args: &Args) -> Result<(), ExperimentError> {
         jobs: args.jobs.unwrap_or_else(cores),
         ..defaults
     };
-    let (first, last) = (args.edges.first(), args.edges.last());
-    if first != Some(&0.0) || last != Some(&1.0) || args.edges.windows(2).any(|w| w[0] >= w[1]) {
+    // Checked before any push is recorded, by the model's own rule, and from 0 to 1.
+    let ends = (args.edges.first(), args.edges.last()) == (Some(&0.0), Some(&1.0));
+    let why = check_edges(&args.edges)
+        .err()
+        .or((!ends).then_some("the first must be 0 and the last 1"));
+    if let Some(why) = why {
         return Err(ExperimentError::BadOption(format!(
-            "--edges must increase from 0 to 1, got {:?}",
+            "--edges must increase from 0 to 1, got {:?}: {why}",
             args.edges
         )));
     }

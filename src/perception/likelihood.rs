@@ -35,6 +35,27 @@ pub struct ClassHistograms {
     pub multiple: Vec<f64>,
 }
 
+/// Why `edges` cannot be a model's histogram bin edges over the match fraction, if they
+/// cannot: they must increase (no NaN), have at least two entries and at most 1001, and lie
+/// in [0, 1].
+pub fn check_edges(edges: &[f64]) -> Result<(), &'static str> {
+    let n = edges.len();
+    if n < 2
+        || edges
+            .windows(2)
+            .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
+    {
+        return Err("edges must increase and have at least two entries");
+    }
+    if edges[0] < 0.0 || edges[n - 1] > 1.0 {
+        return Err("edges are match fractions: they must lie in [0, 1]");
+    }
+    if n > 1001 {
+        return Err("edges: at most 1000 bins");
+    }
+    Ok(())
+}
+
 /// A likelihood model, as stored in TOML (see `models/likelihood.toml`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,20 +175,7 @@ impl LikelihoodModel {
     fn validate(&self) -> Result<(), PerceptionError> {
         let bad = |m: &str| Err(PerceptionError::BadModel(m.into()));
         let n = self.edges.len();
-        if n < 2
-            || self
-                .edges
-                .windows(2)
-                .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
-        {
-            return bad("edges must increase and have at least two entries");
-        }
-        if self.edges[0] < 0.0 || self.edges[n - 1] > 1.0 {
-            return bad("edges are match fractions: they must lie in [0, 1]");
-        }
-        if n > 1001 {
-            return bad("edges: at most 1000 bins");
-        }
+        check_edges(&self.edges).map_err(|m| PerceptionError::BadModel(m.into()))?;
         if !(self.small_motion_max.is_finite() && self.small_motion_max > 0.0) {
             return bad("small_motion_max must be a positive number of metres");
         }
