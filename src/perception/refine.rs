@@ -132,6 +132,16 @@ mod tests {
         surface(|x, y| (20.0..100.0).contains(&x) && (15.0..75.0).contains(&y))
     }
 
+    /// Every pixel of `obs` with depth, in the camera frame.
+    fn whole(obs: &Observation) -> PreparedAfter<'_> {
+        PreparedAfter::new(AfterView {
+            observation: obs,
+            eval_from_camera: Isometry3::identity(),
+            mask: None,
+            occluders: None,
+        })
+    }
+
     /// The paper's fraction: the synthetic view has no table, so a point moved off the
     /// items would count as hidden in the visibility-aware one.
     fn fraction(before: &Cloud, t: &Isometry3<f64>, after: &PreparedAfter<'_>) -> f64 {
@@ -143,12 +153,7 @@ mod tests {
         let obs = one_item();
         let truth = Isometry3::new(Vector3::new(0.02, -0.01, 0.0), Vector3::new(0.0, 0.0, 0.1));
         let before = before_of(&obs, |_| truth);
-        let after = PreparedAfter::new(AfterView {
-            observation: &obs,
-            eval_from_camera: Isometry3::identity(),
-            mask: None,
-            occluders: None,
-        });
+        let after = whole(&obs);
         // A candidate 5 mm and 9 degrees off, as the sparse transform of a rolling item.
         let off =
             Isometry3::new(Vector3::new(0.0, 0.005, 0.0), Vector3::new(0.0, 0.0, 0.16)) * truth;
@@ -176,12 +181,7 @@ mod tests {
         let left = Isometry3::translation(0.03, 0.0, 0.0);
         let right = Isometry3::translation(0.0, -0.03, 0.0);
         let before = before_of(&obs, |a| if a.x < 0.0 { left } else { right });
-        let after = PreparedAfter::new(AfterView {
-            observation: &obs,
-            eval_from_camera: Isometry3::identity(),
-            mask: None,
-            occluders: None,
-        });
+        let after = whole(&obs);
         let start = Isometry3::translation(0.032, 0.002, 0.0);
         let refined = refine(&before, &start, &after, &DenseParams::default(), 3).unwrap();
         let end = fraction(&before, &refined, &after);
@@ -193,12 +193,7 @@ mod tests {
     fn no_step_is_taken_when_nothing_is_near() {
         let obs = one_item();
         let before = before_of(&obs, |_| Isometry3::identity());
-        let after = PreparedAfter::new(AfterView {
-            observation: &obs,
-            eval_from_camera: Isometry3::identity(),
-            mask: None,
-            occluders: None,
-        });
+        let after = whole(&obs);
         let far = Isometry3::translation(0.5, 0.0, 0.0);
         assert_eq!(
             refine(&before, &far, &after, &DenseParams::default(), 3),
