@@ -113,6 +113,14 @@ fn trace(path: &PathBuf) -> Vec<Value> {
 /// evaluation, every observation's units, every grasp's finger signal; and the robot time of
 /// each observation, apart. Ground truth (Table I classes, lost items) exists only in process.
 fn comparable(events: &[Value]) -> Vec<(Value, f64)> {
+    // The simulator in process looks at the arrangement slot after a grasp whose fingers
+    // closed fully, charged as one observation; a ROS 2 robot cannot look there (finger
+    // closure alone counts). Robot times are compared without the looks.
+    let observe = events
+        .iter()
+        .find(|e| e["event"] == "observe")
+        .map_or(0.0, |e| e["time"].as_f64().unwrap());
+    let mut looks = 0.0;
     events
         .iter()
         .filter_map(|e| {
@@ -124,8 +132,11 @@ fn comparable(events: &[Value]) -> Vec<(Value, f64)> {
                 // Ground truth is the simulator's alone.
                 "grasp" => {
                     o.remove("truth");
+                    if o.remove("looked").is_some_and(|l| l == true) {
+                        looks += observe;
+                    }
                 }
-                "observe" => time = o.remove("time").unwrap().as_f64().unwrap(),
+                "observe" => time = o.remove("time").unwrap().as_f64().unwrap() - looks,
                 _ => {}
             }
             Some((e, time))

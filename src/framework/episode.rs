@@ -435,7 +435,7 @@ impl Run<'_, '_> {
                 let report = cycle::grasp(robot, &plan, observer)?;
                 let mut counted = !report.fingers_closed_fully;
                 // Fingers that close fully can still carry a thin item: look where it went.
-                let mut placement = false;
+                let (mut placement, mut looked) = (false, false);
                 if !counted
                     && let Some((look, arrived)) = cycle::look_at_placement(
                         robot,
@@ -445,7 +445,7 @@ impl Run<'_, '_> {
                         observer,
                     )?
                 {
-                    (counted, placement) = (arrived, arrived);
+                    (counted, placement, looked) = (arrived, arrived, true);
                     self.placement = Some(look);
                 }
                 self.state.grasp_made(counted);
@@ -456,6 +456,7 @@ impl Run<'_, '_> {
                         cycle,
                         counted,
                         placement,
+                        looked,
                         final_opening: report.final_opening,
                         truth,
                     },

@@ -241,6 +241,10 @@ pub enum Event {
         /// Counted by the look at the arrangement slot (the fingers closed fully).
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         placement: bool,
+        /// The robot looked at the arrangement slot (the fingers closed fully and it can
+        /// look), charged as one more observation of robot time.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        looked: bool,
         /// Inner finger distance after closing, m.
         final_opening: f64,
         /// Ground truth (simulation only).

@@ -197,6 +197,7 @@ pub fn render(event: &Event) -> String {
             placement,
             final_opening,
             truth,
+            ..
         } => {
             let verdict = if *placement {
                 "fingers closed: counted at its slot"
