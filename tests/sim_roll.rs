@@ -44,3 +44,35 @@ fn a_rolling_ball_stops() {
         "rolled {travelled} m before stopping"
     );
 }
+
+/// A cylinder dropped onto its cap from `seed`'s pose, settled.
+fn one_jar(seed: u64) -> SimRobot {
+    let text = format!(
+        "seed = {seed}\n[pile]\nradius = 0.03\n[camera]\nnoise = false\n\
+         [[item]]\nname = \"jar\"\nshape = \"cylinder\"\nradius = 0.022\nheight = 0.06\n\
+         color = [160, 40, 40]\nmass = 0.07\n"
+    );
+    let mut r = SimRobot::new(Scene::parse(&text, Path::new("inline.toml")).unwrap()).unwrap();
+    r.world_mut().settle(4.0);
+    r
+}
+
+#[test]
+fn a_cylinder_on_its_cap_stays_where_it_came_to_rest() {
+    // parry's manifold takes four corners of the 24-corner cap, a sliver at one side of the
+    // rim: before the hull's faces were cut to four corners (src/robot/sim/hull.rs) a jar
+    // standing on its cap rocked and crept 3-4 mm a second forever (seed 2 here, like
+    // val_heap_3's spice jar with seed 6).
+    for seed in 1..=6 {
+        let mut r = one_jar(seed);
+        let before = r.items()[0].position;
+        r.world_mut().run(2.0);
+        let after = r.items()[0].position;
+        let moved = (0..3)
+            .map(|k| (after[k] - before[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(moved < 0.001, "seed {seed}: crept {moved} m in 2 s");
+        assert!(r.world().at_rest(), "seed {seed}: not at rest");
+    }
+}

@@ -45,6 +45,7 @@ pub mod assets;
 pub mod camera;
 mod error;
 pub mod gripper;
+mod hull;
 pub mod material;
 pub mod mesh;
 pub mod noise;

@@ -7,6 +7,7 @@ use rapier3d::prelude::*;
 use super::SimError;
 use super::assets::AssetCache;
 use super::camera::Camera;
+use super::hull;
 use super::mesh::{RenderMesh, Surface};
 use super::scene::{ItemSpec, Look, Scene, ShapeSpec};
 use super::truth::{ItemId, ItemState};
@@ -367,7 +368,8 @@ pub fn mesh_for(
 
 /// The collision shape: exact primitives where rapier handles them well, convex hulls for
 /// cylinders (rapier issue #305: primitive cylinders sink into thin cuboids), capsules and
-/// meshes.
+/// meshes, their faces cut to four corners so that an item rests on a face's whole extent
+/// (see [`hull`]).
 fn collider_for(shape: &ShapeSpec, mesh: &RenderMesh) -> ColliderBuilder {
     match shape {
         ShapeSpec::Box { size } => ColliderBuilder::cuboid(
@@ -382,16 +384,17 @@ fn collider_for(shape: &ShapeSpec, mesh: &RenderMesh) -> ColliderBuilder {
             let parts = mesh
                 .collision_parts
                 .iter()
-                .filter_map(|p| SharedShape::convex_hull(&hull_points(p)))
+                .filter_map(|p| SharedShape::convex_hull(&hull::square_faces(&hull_points(p))))
                 .map(|s| (Pose::IDENTITY, s))
                 .collect();
             ColliderBuilder::compound(parts)
         }
         ShapeSpec::Capsule { .. } | ShapeSpec::Cylinder { .. } | ShapeSpec::Mesh { .. } => {
-            ColliderBuilder::convex_hull(&hull_points(&mesh.positions)).unwrap_or_else(|| {
-                // A degenerate (flat) mesh: fall back to its bounding sphere.
-                ColliderBuilder::ball(mesh.radius.max(0.005))
-            })
+            ColliderBuilder::convex_hull(&hull::square_faces(&hull_points(&mesh.positions)))
+                .unwrap_or_else(|| {
+                    // A degenerate (flat) mesh: fall back to its bounding sphere.
+                    ColliderBuilder::ball(mesh.radius.max(0.005))
+                })
         }
     }
 }
