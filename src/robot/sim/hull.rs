@@ -154,7 +154,7 @@ mod tests {
         // Nothing moved by more than the bevel.
         for p in hull.points() {
             let r = p.x.hypot(p.y);
-            assert!(r <= 0.022 + 1e-6 && r >= 0.022 - 1e-4, "{p:?}");
+            assert!((0.022 - 1e-4..=0.022 + 1e-6).contains(&r), "{p:?}");
             assert!(
                 p.z.abs() <= 0.03 + 1e-6 && p.z.abs() >= 0.03 - BEVEL - 1e-6,
                 "{p:?}"
