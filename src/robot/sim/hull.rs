@@ -27,7 +27,11 @@ const MAX_CORNERS: usize = 48;
 const ROUNDS: usize = 4;
 
 /// The points of a convex hull of `points` whose faces have at most four corners (the
-/// points themselves when the hull's faces already do, or no hull can be made).
+/// points themselves when the hull's faces already do, or no hull can be made). The caller
+/// builds the collision hull from them: the last round's hull is built here only to check
+/// its faces, and keeping it instead gives a polyhedron whose corners come in another order,
+/// which changes the contacts and so every trace (tried; not worth it for a build-time
+/// saving).
 pub fn square_faces(points: &[Vector]) -> Vec<Vector> {
     let mut points = points.to_vec();
     for _ in 0..ROUNDS {
@@ -107,18 +111,7 @@ fn largest_quad(corners: &[Vector]) -> Option<[usize; 4]> {
 mod tests {
     use super::*;
 
-    fn cylinder_points(radius: f32, height: f32, segments: u32) -> Vec<Vector> {
-        (0..segments)
-            .flat_map(|i| {
-                let a = i as f32 / segments as f32 * std::f32::consts::TAU;
-                let (x, y) = (radius * a.cos(), radius * a.sin());
-                [
-                    Vector::new(x, y, -height / 2.0),
-                    Vector::new(x, y, height / 2.0),
-                ]
-            })
-            .collect()
-    }
+    use crate::robot::sim::mesh::{RenderMesh, Surface};
 
     fn most_corners(hull: &ConvexPolyhedron) -> u32 {
         hull.faces()
@@ -130,7 +123,8 @@ mod tests {
 
     #[test]
     fn a_cylinder_rests_on_the_inscribed_square_of_its_cap() {
-        let points = cylinder_points(0.022, 0.06, 24);
+        // The simulator's own cylinder: its rims and the centres of its caps.
+        let points = RenderMesh::cylinder(0.022, 0.06, 24, Surface::Color([1.0; 3])).positions;
         let before = ConvexPolyhedron::from_convex_hull(&points).unwrap();
         assert_eq!(most_corners(&before), 24, "the caps");
         let hull = ConvexPolyhedron::from_convex_hull(&square_faces(&points)).unwrap();
