@@ -1,7 +1,8 @@
 //! The Kinect-like head camera: pose, projection and the parallel ray-cast renderer.
 //!
 //! Each pixel's ray is tested analytically against the table and floor planes and, through
-//! per-item BVHs (parry `TriMesh`), against the items whose screen rectangle covers it.
+//! per-item BVHs (parry `TriMesh`), against the items whose bounding sphere it enters and
+//! whose silhouette's columns of the row contain it (`silhouette.rs`).
 //! Colour comes from the item's texture or pattern in its own frame, Lambert shaded; depth
 //! gets the Kinect v1 noise model. Rows render in parallel with rayon; every random number
 //! is a hash of (seed, frame, pixel), so frames are identical byte for byte.
@@ -12,8 +13,10 @@ use rapier3d::prelude::{Pose, Rotation, Vector};
 use rayon::prelude::*;
 
 use super::material::albedo;
+use super::mesh::RenderMesh;
 use super::noise;
 use super::scene::CameraSpec;
+use super::silhouette::Spans;
 use super::truth::InstanceImage;
 use super::world::{FLOOR_Z, SimWorld, TABLE_X, TABLE_Y};
 use crate::observation::{Intrinsics, Observation};
@@ -95,9 +98,66 @@ struct Visible<'a> {
     id: u16,
     pose: Pose,
     inverse: Pose,
-    mesh: &'a super::mesh::RenderMesh,
+    mesh: &'a RenderMesh,
     look: &'a super::scene::Look,
+    reach: Reach<'a>,
+}
+
+/// Where on the image an item at one pose can be met by a camera or projector ray: its
+/// bounding sphere and its silhouette's columns per row (`spans`; `None`: every column of
+/// the sphere's rectangle). Shared by the renderer and by the cache's test of what an item
+/// that moved can have changed.
+#[derive(Debug, Clone, Copy)]
+struct Reach<'a> {
     bound: Bound,
+    spans: Option<&'a Spans>,
+}
+
+impl<'a> Reach<'a> {
+    fn new(cam: &Camera, mesh: &RenderMesh, pose: &Pose, spans: Option<&'a Spans>) -> Self {
+        Reach {
+            bound: Bound::new(cam, mesh, pose),
+            spans,
+        }
+    }
+
+    /// The columns of row `v` the item can cover, `None` when it covers none.
+    fn columns(&self, v: usize) -> Option<[i64; 2]> {
+        if !self.bound.in_row(v as i64) {
+            return None;
+        }
+        match self.spans {
+            Some(spans) => spans.row(v),
+            None => Some([self.bound.rect[0], self.bound.rect[2]]),
+        }
+    }
+
+    /// Where the camera ray of column `u` (direction `dir`) enters the item's sphere, when
+    /// the ray can meet the item (`columns`: of the ray's row).
+    fn entry(&self, columns: [i64; 2], u: i64, origin: Vector, dir: Vector) -> Option<f32> {
+        if u < columns[0] || u > columns[1] {
+            return None;
+        }
+        self.bound.entry(u, origin, dir)
+    }
+
+    /// Whether the item can block the projector ray (from `start` along `d`) of the hit at
+    /// `depth` in column `u` (`columns`: of the hit's row).
+    fn on_shadow_ray(
+        &self,
+        columns: [i64; 2],
+        (u, depth): (i64, f32),
+        fx_baseline: f64,
+        (start, d): (Vector, Vector),
+    ) -> bool {
+        // The projector ray runs along this row towards larger columns, nearer and nearer
+        // the camera (silhouette.rs).
+        columns[1] >= u
+            && self
+                .spans
+                .is_none_or(|s| s.may_shadow(columns, u, depth, fx_baseline))
+            && self.bound.on_shadow_ray(start, d)
+    }
 }
 
 /// Renders the world from its camera: the observation and the instance-id ground truth.
@@ -131,6 +191,8 @@ pub struct RenderCache {
     pixels: Vec<Traced>,
     /// Pixels recast in the last frame.
     recast: usize,
+    /// Silhouette spans of every item at its cached pose (`None` inside: not projectable).
+    spans: Vec<Option<Spans>>,
 }
 
 impl RenderCache {
@@ -140,9 +202,7 @@ impl RenderCache {
     }
 }
 
-/// An item's bounding sphere and screen rectangle at one pose: the tests that decide which
-/// items a pixel's rays are cast against, shared by the renderer and by the cache's test of
-/// what an item that moved can have changed.
+/// An item's bounding sphere and screen rectangle at one pose.
 #[derive(Debug, Clone, Copy)]
 struct Bound {
     centre: Vector,
@@ -151,7 +211,7 @@ struct Bound {
 }
 
 impl Bound {
-    fn new(cam: &Camera, mesh: &super::mesh::RenderMesh, pose: &Pose) -> Bound {
+    fn new(cam: &Camera, mesh: &RenderMesh, pose: &Pose) -> Bound {
         Bound {
             centre: pose.translation,
             radius: mesh.radius,
@@ -198,6 +258,18 @@ pub fn render_cached(
     cache: &mut RenderCache,
     frame: u64,
 ) -> (Observation, InstanceImage) {
+    render_frame(world, cache, frame, true)
+}
+
+/// [`render_cached`], with the silhouette spans (`use_spans`) or without them (every item is
+/// cast wherever its sphere is: the renderer as it was before them, for the test that they
+/// change no pixel).
+fn render_frame(
+    world: &SimWorld,
+    cache: &mut RenderCache,
+    frame: u64,
+    use_spans: bool,
+) -> (Observation, InstanceImage) {
     let cam = &world.camera;
     let k = cam.intrinsics;
     let (w, h) = (k.width as usize, k.height as usize);
@@ -206,32 +278,51 @@ pub fn render_cached(
         .iter()
         .map(|it| *world.physics.bodies[it.body].position())
         .collect();
+    let reusable = cache.camera == Some(*cam)
+        && cache.poses.len() == poses.len()
+        && cache.pixels.len() == w * h
+        && cache.spans.len() == poses.len();
+    // Spans of the items that did not move are the cached ones; the old spans of those
+    // that did stay in `old_spans` for the test of what they can have changed.
+    let mut old_spans = std::mem::take(&mut cache.spans);
+    let spans: Vec<Option<Spans>> = (0..poses.len())
+        .map(|i| {
+            if reusable && poses[i] == cache.poses[i] {
+                old_spans[i].take()
+            } else if use_spans {
+                Spans::new(cam, &world.items[i].mesh, &poses[i])
+            } else {
+                None
+            }
+        })
+        .collect();
     let visible: Vec<Visible<'_>> = world
         .items
         .iter()
         .zip(&poses)
-        .map(|(it, &pose)| Visible {
+        .zip(&spans)
+        .map(|((it, &pose), spans)| Visible {
             id: it.id.0 + 1,
             pose,
             inverse: pose.inverse(),
             mesh: &it.mesh,
             look: &it.look,
-            bound: Bound::new(cam, &it.mesh, &pose),
+            reach: Reach::new(cam, &it.mesh, &pose, spans.as_ref()),
         })
-        .filter(|v| v.bound.on_screen())
+        .filter(|v| v.reach.bound.on_screen())
         .collect();
     // The items that moved, at their old and new poses; `None`: recast every pixel.
-    let reusable = cache.camera == Some(*cam)
-        && cache.poses.len() == poses.len()
-        && cache.pixels.len() == w * h;
-    let moved: Option<Vec<Bound>> = reusable.then(|| {
-        world
-            .items
-            .iter()
-            .zip(poses.iter().zip(&cache.poses))
-            .filter(|(_, (new, old))| new != old)
-            .flat_map(|(it, (new, old))| [old, new].map(|p| Bound::new(cam, &it.mesh, p)))
-            .filter(Bound::on_screen)
+    let moved: Option<Vec<Reach<'_>>> = reusable.then(|| {
+        (0..poses.len())
+            .filter(|&i| poses[i] != cache.poses[i])
+            .flat_map(|i| {
+                let mesh = &world.items[i].mesh;
+                [
+                    Reach::new(cam, mesh, &cache.poses[i], old_spans[i].as_ref()),
+                    Reach::new(cam, mesh, &poses[i], spans[i].as_ref()),
+                ]
+            })
+            .filter(|r| r.bound.on_screen())
             .collect()
     });
     if !reusable {
@@ -255,6 +346,7 @@ pub fn render_cached(
     let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
     let column: Vec<f32> = (0..w).map(|u| ((u as f64 - k.cx) / k.fx) as f32).collect();
     let projector = axes[0] * PROJECTOR_BASELINE;
+    let fx_baseline = k.fx * f64::from(PROJECTOR_BASELINE);
     let origin = cam.pose.translation;
     let recast = rgb
         .par_chunks_mut(w)
@@ -263,14 +355,14 @@ pub fn render_cached(
         .zip(cache.pixels.par_chunks_mut(w))
         .enumerate()
         .map(|(v, (((rgb_row, depth_row), id_row), traced_row))| {
-            let row: Vec<&Visible<'_>> = visible
+            let row: Vec<(&Visible<'_>, [i64; 2])> = visible
                 .iter()
-                .filter(|it| it.bound.in_row(v as i64))
+                .filter_map(|it| Some((it, it.reach.columns(v)?)))
                 .collect();
             // Moved items this row's camera or projector rays can reach; `None`: all.
-            let moved_here: Option<Vec<&Bound>> = moved
+            let moved_here: Option<Vec<(&Reach<'_>, [i64; 2])>> = moved
                 .as_ref()
-                .map(|m| m.iter().filter(|b| b.in_row(v as i64)).collect());
+                .map(|m| m.iter().filter_map(|r| Some((r, r.columns(v)?))).collect());
             let mut candidates = Vec::with_capacity(row.len());
             let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
             let mut recast = 0;
@@ -281,9 +373,12 @@ pub fn render_cached(
                 let stale = moved_here.as_ref().is_none_or(|m| {
                     let shadow_ray = (!m.is_empty() && cached.best < f32::MAX)
                         .then(|| shadow_start(origin + dir * cached.best, origin + projector));
-                    m.iter().any(|b| {
-                        b.entry(u as i64, origin, dir).is_some()
-                            || shadow_ray.is_some_and(|(start, d, _)| b.on_shadow_ray(start, d))
+                    m.iter().any(|&(r, columns)| {
+                        r.entry(columns, u as i64, origin, dir).is_some()
+                            || shadow_ray.is_some_and(|(start, d, _)| {
+                                let at = (u as i64, cached.best);
+                                r.on_shadow_ray(columns, at, fx_baseline, (start, d))
+                            })
                     })
                 });
                 if stale {
@@ -292,7 +387,14 @@ pub fn render_cached(
                 }
                 let best = cached.best;
                 let px = sense(cam, cached, hash, || {
-                    in_projector_shadow(origin + dir * best, origin + projector, &row)
+                    let at = (u as i64, best);
+                    in_projector_shadow(
+                        at,
+                        fx_baseline,
+                        origin + dir * best,
+                        origin + projector,
+                        &row,
+                    )
                 });
                 rgb_row[u] = px.0;
                 depth_row[u] = px.1;
@@ -303,6 +405,7 @@ pub fn render_cached(
         .sum();
     cache.camera = Some(*cam);
     cache.poses = poses;
+    cache.spans = spans;
     cache.recast = recast;
     let obs = Observation {
         intrinsics: k,
@@ -358,26 +461,24 @@ fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
 /// What the ray of the pixel in column `u` (direction `dir`) hits, before the noise.
 fn trace_pixel<'a>(
     cam: &Camera,
-    row: &[&'a Visible<'a>],
+    row: &[(&'a Visible<'a>, [i64; 2])],
     u: usize,
     dir: Vector,
     candidates: &mut Vec<(f32, &'a Visible<'a>)>,
 ) -> Traced {
     let origin = cam.pose.translation;
     let mut best = f32::MAX;
-    let mut color = [0.0f32; 3];
-    let mut normal = Vector::Z;
-    let mut id = 0u16;
-    for (z, rgb, x, y) in [
-        (0.0, TABLE_RGB, TABLE_X, TABLE_Y),
-        (FLOOR_Z, FLOOR_RGB, [-9.0, 9.0], [-9.0, 9.0]),
-    ] {
+    let mut plane = None;
+    for (i, (z, x, y)) in [(0.0, TABLE_X, TABLE_Y), (FLOOR_Z, [-9.0, 9.0], [-9.0, 9.0])]
+        .into_iter()
+        .enumerate()
+    {
         if dir.z < 0.0 {
             let t = (z - origin.z) / dir.z;
             let p = origin + dir * t;
             if t < best && (x[0]..=x[1]).contains(&p.x) && (y[0]..=y[1]).contains(&p.y) {
                 best = t;
-                color = rgb;
+                plane = Some(i);
             }
         }
     }
@@ -385,8 +486,9 @@ fn trace_pixel<'a>(
     // nearer than the next entry, the items behind cannot be seen and are never cast.
     candidates.clear();
     candidates.extend(
-        row.iter()
-            .filter_map(|&it| Some((it.bound.entry(u as i64, origin, dir)?, it))),
+        row.iter().filter_map(|&(it, columns)| {
+            Some((it.reach.entry(columns, u as i64, origin, dir)?, it))
+        }),
     );
     candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut hit_item = None;
@@ -402,40 +504,55 @@ fn trace_pixel<'a>(
             hit_item = Some((it, ray, hit.subshape as usize));
         }
     }
-    if let Some((it, ray, tri)) = hit_item {
-        let p = ray.origin + ray.dir * best;
-        let m = it.mesh;
-        let [a, b, c] = m.triangles[tri].map(|i| m.positions[i as usize]);
-        let bary = barycentric(p, a, b, c);
-        let [na, nb, nc] = m.triangles[tri].map(|i| m.normals[i as usize]);
-        let mut n = (na * bary[0] + nb * bary[1] + nc * bary[2]).normalize_or_zero();
-        if n == Vector::ZERO {
-            n = (b - a).cross(c - a).normalize_or_zero();
-        }
-        if n.dot(ray.dir) > 0.0 {
-            n = -n;
-        }
-        normal = it.pose.rotation * n;
-        color = albedo(m, tri, bary, p, it.look);
-        id = it.id;
-    }
-    if best == f32::MAX {
-        return Traced {
-            best,
-            cos_inc: 0.0,
-            rgb: [0; 3],
-            id: 0,
-            shadow: 0,
+    let Some((it, ray, tri)) = hit_item else {
+        return match plane {
+            Some(i) => Traced {
+                best,
+                cos_inc: Vector::Z.dot(-dir.normalize()).abs(),
+                rgb: PLANE_SHADED[i],
+                id: 0,
+                shadow: 0,
+            },
+            None => Traced {
+                best,
+                cos_inc: 0.0,
+                rgb: [0; 3],
+                id: 0,
+                shadow: 0,
+            },
         };
+    };
+    let p = ray.origin + ray.dir * best;
+    let m = it.mesh;
+    let [a, b, c] = m.triangles[tri].map(|i| m.positions[i as usize]);
+    let bary = barycentric(p, a, b, c);
+    let [na, nb, nc] = m.triangles[tri].map(|i| m.normals[i as usize]);
+    let mut n = (na * bary[0] + nb * bary[1] + nc * bary[2]).normalize_or_zero();
+    if n == Vector::ZERO {
+        n = (b - a).cross(c - a).normalize_or_zero();
     }
-    let lambert = 0.35 + 0.65 * normal.dot(LIGHT).max(0.0);
+    if n.dot(ray.dir) > 0.0 {
+        n = -n;
+    }
+    let normal = it.pose.rotation * n;
     Traced {
         best,
         cos_inc: normal.dot(-dir.normalize()).abs(),
-        rgb: color.map(|c| (c * lambert * 255.0).round().clamp(0.0, 255.0) as u8),
-        id,
+        rgb: shade(albedo(m, tri, bary, p, it.look), normal),
+        id: it.id,
         shadow: 0,
     }
+}
+
+/// The table's and the floor's colour as shaded: both face up, so they are the same in
+/// every pixel and are shaded once.
+static PLANE_SHADED: std::sync::LazyLock<[[u8; 3]; 2]> =
+    std::sync::LazyLock::new(|| [TABLE_RGB, FLOOR_RGB].map(|c| shade(c, Vector::Z)));
+
+/// Lambert shading of albedo `color` on a surface with unit `normal`, as 8-bit RGB.
+fn shade(color: [f32; 3], normal: Vector) -> [u8; 3] {
+    let lambert = 0.35 + 0.65 * normal.dot(LIGHT).max(0.0);
+    color.map(|c| noise::round_f32(c * lambert * 255.0).clamp(0.0, 255.0) as u8)
 }
 
 /// Colour, depth and instance id the sensor reports for a traced pixel: the Kinect's depth
@@ -475,10 +592,16 @@ fn sense(
 /// Whether an item blocks the structured-light projector's view of `hit`: the Kinect then
 /// has no depth there (the shadow beside object edges). The projector sits beside the camera
 /// along its x axis, so epipolar lines are image rows and only items in this row can occlude.
-fn in_projector_shadow(hit: Vector, projector: Vector, row: &[&Visible<'_>]) -> bool {
+fn in_projector_shadow(
+    at: (i64, f32),
+    fx_baseline: f64,
+    hit: Vector,
+    projector: Vector,
+    row: &[(&Visible<'_>, [i64; 2])],
+) -> bool {
     let (start, d, length) = shadow_start(hit, projector);
-    row.iter().any(|it| {
-        if !it.bound.on_shadow_ray(start, d) {
+    row.iter().any(|&(it, columns)| {
+        if !it.reach.on_shadow_ray(columns, at, fx_baseline, (start, d)) {
             return false;
         }
         let ray = Ray::new(it.inverse * start, it.inverse.rotation * d);
@@ -582,6 +705,44 @@ mod tests {
         assert_eq!(robot.world().render_cache.recast(), 0);
         let next = robot.world_mut().render_with_truth().0;
         assert_ne!(bits(&again.depth), bits(&next.depth));
+    }
+
+    #[test]
+    fn silhouette_spans_change_no_pixel() {
+        use crate::robot::sim::{Scene, SimRobot};
+        use crate::robot::{PushCommand, Robot};
+        use nalgebra::{Point2, Vector2};
+
+        let bits = |d: &[f32]| d.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+        for name in ["demo", "train_heap_1"] {
+            let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let mut robot = SimRobot::new(Scene::load(&path).unwrap()).unwrap();
+            let (mut with, mut without) = (RenderCache::default(), RenderCache::default());
+            for push in 0..3 {
+                let world = robot.world();
+                let (a, a_ids) = render_frame(world, &mut with, world.frame, true);
+                let (b, b_ids) = render_frame(world, &mut without, world.frame, false);
+                assert_eq!(a.rgb, b.rgb, "{name}, after {push} pushes");
+                assert_eq!(
+                    bits(&a.depth),
+                    bits(&b.depth),
+                    "{name}, after {push} pushes"
+                );
+                assert_eq!(a_ids.ids, b_ids.ids);
+                // Projector shadows are in the frames being compared.
+                let shadowed = with.pixels.iter().filter(|t| t.shadow == 2).count();
+                assert!(shadowed > 100, "{name}: {shadowed} pixels in shadow");
+                let p = robot.items()[push].position;
+                robot
+                    .push(&PushCommand {
+                        start: Point2::new(p[0] - 0.07, p[1]),
+                        direction: Vector2::new(1.0, 0.0),
+                        length: 0.05,
+                        height: 0.015,
+                    })
+                    .unwrap();
+            }
+        }
     }
 
     #[test]

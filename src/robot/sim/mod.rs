@@ -54,6 +54,7 @@ mod render_cmd;
 mod robot;
 pub mod scene;
 mod scene_reader;
+mod silhouette;
 mod time;
 pub mod truth;
 pub mod world;

@@ -25,10 +25,37 @@ pub fn unit(h: u64) -> f64 {
 /// uniforms, rescaled to unit variance (bounded at +-3.46; cheap enough for every pixel).
 pub fn gaussian(h: u64) -> f64 {
     let h = mix(h);
-    let sum: f64 = (0..4)
-        .map(|i| ((h >> (16 * i)) & 0xFFFF) as f64 / 65536.0)
-        .sum();
-    (sum - 2.0) * 3.0f64.sqrt()
+    // The four uniforms summed as integers: each k / 65536 and every partial sum is exact
+    // in f64, so this is the sum of the four quotients, bit for bit, with one conversion.
+    let sum = (h & 0xFFFF) + ((h >> 16) & 0xFFFF) + ((h >> 32) & 0xFFFF) + (h >> 48);
+    (sum as f64 / 65536.0 - 2.0) * 3.0f64.sqrt()
+}
+
+/// `x.round()` (halves away from zero), bit for bit, without the libm call that `round`
+/// is on baseline x86-64 (the renderer rounds three colour channels and a disparity per
+/// pixel). Truncation through an integer is exact below 2^52, and so is `x - trunc(x)`.
+pub fn round(x: f64) -> f64 {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
+        return x.round();
+    }
+    let t = (x as i64) as f64;
+    let f = x - t;
+    if f >= 0.5 {
+        t + 1.0
+    } else if f <= -0.5 {
+        t - 1.0
+    } else if t == 0.0 {
+        // Keeps the sign of a zero result (-0.3 rounds to -0.0).
+        0.0f64.copysign(x)
+    } else {
+        t
+    }
+}
+
+/// [`round`] for `f32`: an `f32` is exact in `f64`, and its rounding is an integer an
+/// `f32` holds (below 2^23) or the value itself.
+pub fn round_f32(x: f32) -> f32 {
+    round(f64::from(x)) as f32
 }
 
 /// Kinect v1 axial noise: sigma(z) = 1.2 mm + 1.9 mm * (z - 0.4 m)^2 for surfaces facing the
@@ -45,7 +72,7 @@ pub fn axial_sigma(z: f64, cos_incidence: f64) -> f64 {
 /// disparity steps: the depth step grows with z squared (about 2 mm at 0.8 m).
 pub fn quantise(z: f64, fx: f64) -> f64 {
     let k = fx * 0.075 * 8.0;
-    let d = (k / z).round();
+    let d = round(k / z);
     if d <= 0.0 { f64::NAN } else { k / d }
 }
 
@@ -65,6 +92,41 @@ mod tests {
             "depths are quantised"
         );
         assert!((quantise(0.8, 525.0) - 0.8).abs() < 0.002);
+    }
+
+    #[test]
+    fn the_inline_rounding_is_the_standard_rounding_bit_for_bit() {
+        let mut cases: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.499_999_999_999_999_94,
+        ];
+        cases.push(f64::from(0.499_999_97f32));
+        cases.extend([
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            4.5e15,
+            -4.5e15,
+            1e300,
+        ]);
+        cases.extend((0..200_000).map(|i| {
+            let x = (mix(i) >> 11) as f64 / (1u64 << 53) as f64;
+            (x - 0.5) * [2.0, 600.0, 1e6, 1e16][(i % 4) as usize]
+        }));
+        cases.extend((-2000..2000).map(|i| f64::from(i) * 0.25));
+        for x in cases {
+            assert_eq!(round(x).to_bits(), x.round().to_bits(), "{x}");
+            let y = x as f32;
+            assert_eq!(round_f32(y).to_bits(), y.round().to_bits(), "{y}");
+            let next = f32::from_bits(y.to_bits().wrapping_add(1));
+            assert_eq!(round_f32(next).to_bits(), next.round().to_bits(), "{next}");
+        }
     }
 
     #[test]
