@@ -138,7 +138,7 @@ impl<'a> Reach<'a> {
         if u < columns[0] || u > columns[1] {
             return None;
         }
-        self.bound.entry(u, origin, dir)
+        self.bound.entry(origin, dir)
     }
 
     /// Whether the item can block the projector ray (from `start` along `d`) of the hit at
@@ -227,12 +227,9 @@ impl Bound {
         self.rect[1] <= v && v <= self.rect[3]
     }
 
-    /// Where the camera ray of column `u` enters the sphere, when the item is a candidate
-    /// of that ray.
-    fn entry(&self, u: i64, origin: Vector, dir: Vector) -> Option<f32> {
-        if u < self.rect[0] || u > self.rect[2] {
-            return None;
-        }
+    /// Where the ray from `origin` along `dir` enters the sphere, if it does. (Which columns
+    /// can meet the item at all is [`Reach::columns`]: the rectangle's, or the tighter spans.)
+    fn entry(&self, origin: Vector, dir: Vector) -> Option<f32> {
         let oc = origin - self.centre;
         let b = oc.dot(dir);
         let r = self.radius;
