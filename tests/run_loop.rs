@@ -397,3 +397,80 @@ fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
         "the other unit is pushed: {log}"
     );
 }
+
+/// A grasp of a unit wider than the gripper opens is not made: the fingers would land on
+/// it. The loop records the refusal and makes the strategy's test push instead, three
+/// times, and then grasps as decided; a unit that fits is grasped at once.
+#[test]
+fn a_grasp_of_a_unit_wider_than_the_gripper_is_refused_and_the_test_push_made() {
+    let scene = "seed = 5\n[pile]\nradius = 0.0\ntumble = false\n\
+                [[item]]\nshape = \"box\"\nsize = [0.06, 0.04, 0.04]\ncolor = [200, 30, 30]\n\
+                pattern = \"checker\"\n\
+                [[item]]\nshape = \"box\"\nsize = [0.14, 0.12, 0.03]\ncolor = [30, 30, 200]\n\
+                pattern = \"stripes\"\n";
+    let mut robot =
+        SimRobot::new(Scene::parse(scene, std::path::Path::new("wide.toml")).unwrap()).unwrap();
+    let w = robot.world_mut();
+    w.place(pile::robot::sim::ItemId(0), 0.15, 0.15, 0.0);
+    w.place(pile::robot::sim::ItemId(1), 0.0, -0.05, 0.0);
+    assert!(w.settle(2.0));
+    let file = "eager.pile";
+    let text_ = "use std.targets.smallest_footprint\n\
+                 strategy eager {\n    perception none\n\
+                 \x20   incomplete when scene.units.count > 0\n\
+                 \x20   select smallest_footprint(scene.units)\n\
+                 \x20   confident when true\n    complete grasp(target)\n\
+                 \x20   test push(target, max: 2cm)\n}\n";
+    let program = common::program(file, text_);
+    let interp = Interpreter::new(&program, "eager").unwrap();
+    let mut options = EpisodeOptions::for_strategy(&interp, 1);
+    options.max_cycles = 5;
+    options.max_refusals = 3;
+    let mut sink = MemorySink::default();
+    let result = run_episode(&interp, &mut robot, &options, "wide", &mut sink).unwrap();
+    let log = text(&sink.events);
+    let refused: Vec<(u32, f64)> = sink
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::GraspRefused {
+                cycle,
+                width,
+                max_opening,
+                ..
+            } => {
+                assert!(*width > max_opening + 0.005, "{log}");
+                Some((*cycle, *width))
+            }
+            _ => None,
+        })
+        .collect();
+    // The small box first (grasped), then the wide one: pushed three times, then grasped.
+    assert_eq!(result.summary.grasp_attempts, 2, "{log}");
+    assert!(
+        matches!(
+            sink.events
+                .iter()
+                .find(|e| matches!(e, Event::Act { cycle: 5, .. })),
+            Some(Event::Act {
+                act: ActRow::Grasp(_),
+                ..
+            })
+        ),
+        "{log}"
+    );
+    assert_eq!(
+        refused.iter().map(|r| r.0).collect::<Vec<_>>(),
+        [2, 3, 4],
+        "{log}"
+    );
+    assert_eq!(result.summary.pushes, 3, "{log}");
+    for (cycle, _) in &refused {
+        let act = sink.events.iter().find_map(|e| match e {
+            Event::Act { cycle: c, act, .. } if c == cycle => Some(act),
+            _ => None,
+        });
+        assert!(matches!(act, Some(ActRow::Push(_))), "cycle {cycle}: {log}");
+    }
+    assert!(log.contains("refuse    grasp of unit"), "{log}");
+}

@@ -6,6 +6,7 @@
 //! the error is recorded in the trace, no further motion is sent, and the summary covers
 //! everything up to it.
 
+use super::context::LoopContext;
 use super::cycle::{self, Perceived, Planned, StageError};
 use super::observer::Observer;
 use super::reload::{Reload, Reloader, StrategySource, param_texts};
@@ -18,7 +19,7 @@ use crate::perception::{
 };
 use crate::planning::{GraspPlanner, PlanError, PushPlanner};
 use crate::robot::Robot;
-use crate::vocab::{EndReason, PerceptionKind};
+use crate::vocab::{EndReason, PerceptionKind, UnitId};
 
 /// Settings of one episode.
 #[derive(Debug, Clone)]
@@ -44,6 +45,11 @@ pub struct EpisodeOptions {
     /// Counting by perception when the fingers closed fully (robots that can look at the
     /// arrangement area).
     pub placement: PlacementParams,
+    /// Grasps of a unit too wide for the gripper that are refused while the loop follows it
+    /// (each for a test push that may split it); the next is made as the strategy decided:
+    /// two items that move as one may still come away one at a time, and the pile must end.
+    /// 10 was chosen on the design heaps against 3 and no limit (`docs/results.md`).
+    pub max_refusals: u32,
 }
 
 /// The cycle limit of `pile run`, `pile demo` and `pile eval` unless told otherwise.
@@ -63,6 +69,7 @@ impl EpisodeOptions {
             grasp: GraspPlanner::default(),
             grasp_probe: 0.02,
             placement: PlacementParams::default(),
+            max_refusals: 10,
         }
     }
 }
@@ -359,6 +366,7 @@ impl Run<'_, '_> {
             .unit(target)
             .expect("the strategy chose a unit of the scene");
         let o = self.options;
+        let action = self.graspable(cycle, target, action, now, robot, observer)?;
         match action {
             Action::Push(push) => {
                 let seed = o.seed ^ (u64::from(cycle) << 32);
@@ -468,6 +476,55 @@ impl Run<'_, '_> {
                     .grasped(counted, topology.as_ref(), &now.scene, &after.scene);
                 Ok(Step::Next(Box::new(after)))
             }
+        }
+    }
+
+    /// `action`, unless it is a grasp of a unit wider than the gripper opens: the fingers
+    /// would land on the unit instead of closing around it (on the design heaps none of 29
+    /// such grasps held one item), so the strategy's test action is made instead, and the
+    /// trace says so, up to `max_refusals` times for one unit. A strategy
+    /// whose test action is not a push grasps anyway.
+    fn graspable(
+        &mut self,
+        cycle: u32,
+        target: UnitId,
+        action: Action,
+        now: &Perceived,
+        robot: &dyn Robot,
+        observer: &mut dyn Observer,
+    ) -> Result<Action, Failure> {
+        let Action::Grasp(grasp) = action else {
+            return Ok(action);
+        };
+        let o = self.options;
+        let unit = now
+            .scene
+            .unit(target)
+            .expect("the strategy chose a unit of the scene");
+        let max_opening = robot.max_opening();
+        let plan = cycle::plan_grasp(&o.grasp, o.grasp_probe, unit, &grasp, max_opening);
+        if o.grasp.fits(&plan, max_opening)
+            || self.state.memory.get(target).refused >= o.max_refusals
+        {
+            return Ok(Action::Grasp(grasp));
+        }
+        let ctx = LoopContext::new(&now.scene, &self.state);
+        match self.interp().action(&ctx, target, false) {
+            Ok(Action::Push(push)) => {
+                self.state.memory.of(target).refused += 1;
+                record(
+                    observer,
+                    Event::GraspRefused {
+                        cycle,
+                        unit: target,
+                        width: plan.width,
+                        max_opening,
+                    },
+                )?;
+                Ok(Action::Push(push))
+            }
+            Ok(Action::Grasp(_)) => Ok(Action::Grasp(grasp)),
+            Err(e) => Err(self.strategy_failure(e)),
         }
     }
 

@@ -40,6 +40,9 @@ pub struct UnitMemory {
     pub ratios: Vec<f64>,
     /// Candidate transforms its last push found.
     pub candidates: u32,
+    /// Grasps of it the loop refused because it was too wide for the gripper, while it could
+    /// be followed (kept when it is chosen afresh, like `drops`).
+    pub refused: u32,
 }
 
 impl UnitMemory {
@@ -55,11 +58,12 @@ impl UnitMemory {
 }
 
 impl UnitMemory {
-    /// Chosen as the target afresh: its evidence starts again, what the strategy decided
-    /// about it stays.
+    /// Chosen as the target afresh: its evidence starts again, what the strategy and the
+    /// loop decided about it stays.
     pub fn start_afresh(&mut self) {
         *self = UnitMemory {
             drops: self.drops,
+            refused: self.refused,
             ..UnitMemory::default()
         };
     }

@@ -214,6 +214,20 @@ pub enum Event {
         /// Why.
         reason: TargetReason,
     },
+    /// The strategy decided to grasp a unit wider than the gripper opens: the fingers
+    /// cannot close around it, so the loop makes the strategy's test action instead, which
+    /// follows in this cycle's `act` (at most `EpisodeOptions::max_refusals` times for one
+    /// unit).
+    GraspRefused {
+        /// Cycle.
+        cycle: u32,
+        /// The unit.
+        unit: UnitId,
+        /// Its footprint extent along the grasp's closing direction, m.
+        width: f64,
+        /// Widest the gripper opens, m.
+        max_opening: f64,
+    },
     /// An action was decided and planned.
     Act {
         /// Cycle.

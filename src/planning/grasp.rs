@@ -18,6 +18,13 @@ pub struct GraspPlanner {
     /// Length of the finger pads above the fingertips, metres (the simulated PR2-like pads
     /// are 5 cm): the grasp centres them on the middle of the item's height.
     pub pad_length: f64,
+    /// How much wider than the gripper opens a unit may be seen and still be grasped,
+    /// metres. Segmentation overstates a box's width by up to about 5 mm (the 5 cm crayon
+    /// box of `scenes/train_single_2` is seen 5.3-5.5 cm wide at 640 x 480), and the
+    /// fingers need about as much room beside the item for a grasp centred on the unit's
+    /// centroid: a unit seen wider than the opening leaves none, and the fingers land on it
+    /// (issue 12; no design-heap grasp of a unit seen wider than 8 cm held one item).
+    pub width_margin: f64,
 }
 
 impl Default for GraspPlanner {
@@ -26,6 +33,7 @@ impl Default for GraspPlanner {
             max_opening: 0.09,
             min_height: 0.0015,
             pad_length: 0.05,
+            width_margin: 0.0,
         }
     }
 }
@@ -56,6 +64,12 @@ impl From<GraspPlan> for crate::robot::GraspCommand {
 }
 
 impl GraspPlanner {
+    /// Whether the fingers, opened to `max_opening` (the robot's), can close around a unit
+    /// this plan sees `width` wide.
+    pub fn fits(&self, plan: &GraspPlan, max_opening: f64) -> bool {
+        plan.width <= max_opening + self.width_margin
+    }
+
     /// Plans `action` on a unit with this footprint; `unit_height` is the height of the unit
     /// where the fingers go down (the loop passes its highest point near the grasp centre,
     /// 0 over a gap, so that the fingers reach the items there). The fingertips go down so

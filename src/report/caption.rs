@@ -81,6 +81,13 @@ pub fn why(c: &Cycle, threshold: Option<&(String, f64)>) -> String {
         None => format!("ratio {r:.2}"),
     };
     match (c.confident, &c.act) {
+        (Some(true), Some(ActRow::Push(_))) if let Some([width, opening]) = c.refused => parts
+            .push(format!(
+                "confident of singulation, but the unit is {:.1} cm wide and the gripper opens \
+                 {:.1} cm: the test push instead",
+                width * 100.0,
+                opening * 100.0
+            )),
         (Some(true), Some(ActRow::Grasp(_))) => parts.push(match ratio {
             Some(r) => format!("confident of singulation ({}): grasp", against(r)),
             None => "confident of singulation: grasp".into(),

@@ -41,6 +41,8 @@ pub struct Cycle {
     pub confident: Option<bool>,
     /// The action and its plan.
     pub act: Option<ActRow>,
+    /// The strategy's grasp was refused: the unit's width and the gripper's opening, m.
+    pub refused: Option<[f64; 2]>,
     /// Perception's evaluation of this cycle's push.
     pub evaluation: Option<EvaluationRow>,
     /// This cycle's grasp.
@@ -135,6 +137,12 @@ impl Timeline {
                 c.confident = Some(*confident);
                 c.act = Some(act.clone());
             }
+            Event::GraspRefused {
+                cycle,
+                width,
+                max_opening,
+                ..
+            } => self.at(*cycle).refused = Some([*width, *max_opening]),
             Event::Evaluate {
                 cycle, evaluation, ..
             } => self.at(*cycle).evaluation = Some(evaluation.clone()),

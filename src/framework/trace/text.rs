@@ -130,6 +130,19 @@ pub fn render(event: &Event) -> String {
                 ),
             };
         }
+        Event::GraspRefused {
+            cycle,
+            unit,
+            width,
+            max_opening,
+        } => {
+            let _ = write!(
+                s,
+                "{cycle:>4} refuse    grasp of unit {unit}: {:.1} cm wide, the gripper opens {:.1} cm; the test action instead",
+                width * 100.0,
+                max_opening * 100.0
+            );
+        }
         Event::Act {
             cycle,
             confident,
