@@ -46,7 +46,11 @@ fn configs() -> Vec<(&'static str, EvaluateParams)> {
     rgb.dense.shading = None;
     let mut rgb_below = below(0.95);
     rgb_below.dense.shading = None;
+    let mut geom = EvaluateParams::default();
+    geom.dense.color_tolerance = 442.0;
+    geom.dense.shading = None;
     vec![
+        ("geom", geom),
         ("paper", paper),
         ("rgb", rgb),
         ("rgb-below0.95", rgb_below),
@@ -114,7 +118,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scenes.iter().all(|s| !s.contains("fig8")),
         "the test piles are not for tuning"
     );
-    let configs = configs();
+    let only = std::env::var("EVIDENCE_CONFIGS").ok();
+    let configs: Vec<_> = configs()
+        .into_iter()
+        .filter(|(n, _)| only.as_ref().is_none_or(|o| o.split(',').any(|x| x == *n)))
+        .collect();
     let rotate = std::env::var_os("EVIDENCE_ROTATE").is_some();
     let mut tally: BTreeMap<(String, &str, &str), Tally> = BTreeMap::new();
     println!(
