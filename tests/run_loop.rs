@@ -356,23 +356,41 @@ fn run_writes_pictures_of_every_decision_and_the_arrangement() {
     }
 }
 
+/// A red checkered box of `a` and a blue striped box of `b` (sizes in metres) placed at
+/// `at_a` and `at_b` on the table, settled.
+fn two_boxes(seed: u64, a: [f64; 3], at_a: (f32, f32), b: [f64; 3], at_b: (f32, f32)) -> SimRobot {
+    let item = |size: [f64; 3], color: &str, pattern: &str| {
+        format!(
+            "[[item]]\nshape = \"box\"\nsize = {size:?}\ncolor = {color}\npattern = \"{pattern}\"\n"
+        )
+    };
+    let scene = format!(
+        "seed = {seed}\n[pile]\nradius = 0.0\ntumble = false\n{}{}",
+        item(a, "[200, 30, 30]", "checker"),
+        item(b, "[30, 30, 200]", "stripes")
+    );
+    let scene = Scene::parse(&scene, std::path::Path::new("two_boxes.toml")).unwrap();
+    let mut robot = SimRobot::new(scene).unwrap();
+    let w = robot.world_mut();
+    w.place(pile::robot::sim::ItemId(0), at_a.0, at_a.1, 0.0);
+    w.place(pile::robot::sim::ItemId(1), at_b.0, at_b.1, 0.0);
+    assert!(w.settle(2.0));
+    robot
+}
+
 /// A unit that no push can reach (at the workspace corner) is left out of the decision and
 /// the strategy goes on with another; the episode does not end with `no_push`.
 #[test]
 fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
-    let scene = "seed = 4\n[pile]\nradius = 0.0\ntumble = false\n\
-                [[item]]\nshape = \"box\"\nsize = [0.04, 0.04, 0.04]\ncolor = [200, 30, 30]\n\
-                pattern = \"checker\"\n\
-                [[item]]\nshape = \"box\"\nsize = [0.08, 0.06, 0.04]\ncolor = [30, 30, 200]\n\
-                pattern = \"stripes\"\n";
-    let mut robot =
-        SimRobot::new(Scene::parse(scene, std::path::Path::new("corner.toml")).unwrap()).unwrap();
-    let w = robot.world_mut();
-    // Half outside the workspace corner (x <= 0.30, y >= -0.25): only the inner half is seen,
-    // and every push of it would start or end outside.
-    w.place(pile::robot::sim::ItemId(0), 0.285, -0.24, 0.0);
-    w.place(pile::robot::sim::ItemId(1), 0.0, 0.0, 0.0);
-    assert!(w.settle(2.0));
+    // The first box half outside the workspace corner (x <= 0.30, y >= -0.25): only the
+    // inner half is seen, and every push of it would start or end outside.
+    let mut robot = two_boxes(
+        4,
+        [0.04, 0.04, 0.04],
+        (0.285, -0.24),
+        [0.08, 0.06, 0.04],
+        (0.0, 0.0),
+    );
     let file = "strategies/fixed.pile";
     let program = common::program(file, &std::fs::read_to_string(file).unwrap());
     let interp = Interpreter::new(&program, "fixed").unwrap();
@@ -403,17 +421,13 @@ fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
 /// times, and then grasps as decided; a unit that fits is grasped at once.
 #[test]
 fn a_grasp_of_a_unit_wider_than_the_gripper_is_refused_and_the_test_push_made() {
-    let scene = "seed = 5\n[pile]\nradius = 0.0\ntumble = false\n\
-                [[item]]\nshape = \"box\"\nsize = [0.06, 0.04, 0.04]\ncolor = [200, 30, 30]\n\
-                pattern = \"checker\"\n\
-                [[item]]\nshape = \"box\"\nsize = [0.14, 0.12, 0.03]\ncolor = [30, 30, 200]\n\
-                pattern = \"stripes\"\n";
-    let mut robot =
-        SimRobot::new(Scene::parse(scene, std::path::Path::new("wide.toml")).unwrap()).unwrap();
-    let w = robot.world_mut();
-    w.place(pile::robot::sim::ItemId(0), 0.15, 0.15, 0.0);
-    w.place(pile::robot::sim::ItemId(1), 0.0, -0.05, 0.0);
-    assert!(w.settle(2.0));
+    let mut robot = two_boxes(
+        5,
+        [0.06, 0.04, 0.04],
+        (0.15, 0.15),
+        [0.14, 0.12, 0.03],
+        (0.0, -0.05),
+    );
     let file = "eager.pile";
     let text_ = "use std.targets.smallest_footprint\n\
                  strategy eager {\n    perception none\n\
