@@ -15,7 +15,7 @@ use super::summary::Summary;
 use super::trace::{self, ActRow, Event};
 use crate::eval::{Action, Decision, Interpreter, RuntimeError};
 use crate::perception::{
-    EvaluateParams, LikelihoodModel, Placement, PlacementParams, SegmentParams,
+    EvaluateParams, LikelihoodModel, Placement, PlacementParams, SegmentParams, SpatialUnit,
 };
 use crate::planning::{GraspPlanner, PlanError, PushPlanner};
 use crate::robot::Robot;
@@ -366,7 +366,7 @@ impl Run<'_, '_> {
             .unit(target)
             .expect("the strategy chose a unit of the scene");
         let o = self.options;
-        let action = self.graspable(cycle, target, action, now, robot, observer)?;
+        let action = self.graspable(cycle, (target, unit), action, now, robot, observer)?;
         match action {
             Action::Push(push) => {
                 let seed = o.seed ^ (u64::from(cycle) << 32);
@@ -482,12 +482,12 @@ impl Run<'_, '_> {
     /// `action`, unless it is a grasp of a unit wider than the gripper opens: the fingers
     /// would land on the unit instead of closing around it (on the design heaps none of 29
     /// such grasps held one item), so the strategy's test action is made instead, and the
-    /// trace says so, up to `max_refusals` times for one unit. A strategy
-    /// whose test action is not a push grasps anyway.
+    /// trace says so, up to `max_refusals` times for one unit. A strategy whose test action
+    /// is not a push grasps anyway.
     fn graspable(
         &mut self,
         cycle: u32,
-        target: UnitId,
+        (target, unit): (UnitId, &SpatialUnit),
         action: Action,
         now: &Perceived,
         robot: &dyn Robot,
@@ -497,10 +497,6 @@ impl Run<'_, '_> {
             return Ok(action);
         };
         let o = self.options;
-        let unit = now
-            .scene
-            .unit(target)
-            .expect("the strategy chose a unit of the scene");
         let max_opening = robot.max_opening();
         let plan = cycle::plan_grasp(&o.grasp, o.grasp_probe, unit, &grasp, max_opening);
         if o.grasp.fits(&plan, max_opening)
