@@ -432,3 +432,68 @@ fn nearest(scene: &SceneState, unit: &pile::perception::SpatialUnit) -> Option<U
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, id)| id)
 }
+
+/// A ball and a box placed touching, one unit (ground truth: two items).
+fn ball_beside_box(seed: u64) -> Bench {
+    let scene = format!(
+        "seed = {seed}\n[pile]\nradius = 0.0\ntumble = false\n\
+         [[item]]\nshape = \"sphere\"\nradius = 0.025\ncolor = [200, 30, 160]\n\
+         pattern = \"noise\"\npattern_color = [250, 230, 80]\npattern_scale = 0.006\n\
+         [[item]]\nshape = \"box\"\nsize = [0.06, 0.06, 0.04]\ncolor = [30, 30, 200]\n\
+         pattern = \"stripes\"\n"
+    );
+    let scene =
+        pile::robot::sim::Scene::parse(&scene, std::path::Path::new("ball_box.toml")).unwrap();
+    let mut robot = SimRobot::new(scene).unwrap();
+    let w = robot.world_mut();
+    w.place(pile::robot::sim::ItemId(0), 0.0, 0.0, 0.0);
+    w.place(pile::robot::sim::ItemId(1), 0.056, 0.0, 0.0);
+    assert!(w.settle(2.0));
+    let (obs, units) = observe(&mut robot);
+    Bench { robot, obs, units }
+}
+
+#[test]
+fn a_rolling_ball_is_matched_by_its_shape_and_a_ball_beside_a_box_is_not() {
+    let colour = EvaluateParams {
+        round: pile::perception::sphere::RoundParams {
+            enabled: false,
+            ..Default::default()
+        },
+        ..EvaluateParams::default()
+    };
+    let params = [EvaluateParams::default(), colour];
+    let mut b = Bench::new("tests/scenes/ball_alone.toml", 41);
+    let (mut shape, mut with_colour) = (Vec::new(), Vec::new());
+    let mut target = b.largest().expect("the ball is a unit");
+    for _ in 0..4 {
+        let Some((ev, _)) = b.push_each(target, &params) else {
+            break;
+        };
+        let Some(after) = ev[0].topology.after_unit() else {
+            break;
+        };
+        let radius = ev[0].round.expect("the ball is round before and after");
+        assert!((radius - 0.03).abs() < 0.004, "radius {radius}");
+        assert_eq!(ev[1].round, None, "the colour test asked for");
+        shape.push(ev[0].best().map_or(0.0, |c| c.match_fraction));
+        with_colour.push(ev[1].best().map_or(0.0, |c| c.match_fraction));
+        target = after;
+    }
+    eprintln!("ball alone: shape only {shape:.3?}, with colour {with_colour:.3?}");
+    assert!(shape.len() >= 3, "pushes with evidence: {shape:?}");
+    // Every push of the ball matches by shape as well as a box that slides does (the 0.98
+    // bin of the model), better than with the colour its rolling texture fails.
+    assert!(shape.iter().all(|&f| f >= 0.98), "{shape:?}");
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    assert!(
+        mean(&shape) > mean(&with_colour),
+        "{shape:?} {with_colour:?}"
+    );
+
+    let mut pair = ball_beside_box(3);
+    let target = pair.largest().expect("a unit");
+    assert_eq!(pair.items_in(target).len(), 2, "ball and box are one unit");
+    let (ev, _) = pair.push(target, Module::Sparse).expect("a push");
+    assert_eq!(ev.round, None, "two items are not one ball");
+}

@@ -488,3 +488,26 @@ fn a_grasp_of_a_unit_wider_than_the_gripper_is_refused_and_the_test_push_made() 
     }
     assert!(log.contains("refuse    grasp of unit"), "{log}");
 }
+
+/// A textured ball alone rolls when pushed and its speckle fails the colour test under any
+/// motion, so its evidence never rose above the floor (126 cycles, or the cycle limit, on
+/// the design scenes). It is one ball resting on the table before and after each push, so
+/// each push is matched by its shape: the paper's adaptive rules grasp and count it after
+/// their two pushes.
+#[test]
+fn a_rolling_ball_alone_is_matched_by_its_shape_and_counted_after_two_pushes() {
+    let scene = Scene::load("tests/scenes/ball_alone.toml").unwrap();
+    let mut robot = SimRobot::new(scene).unwrap();
+    let file = "strategies/adaptive.pile";
+    let program = common::program(file, &std::fs::read_to_string(file).unwrap());
+    let interp = Interpreter::new(&program, "adaptive").unwrap();
+    let mut options = EpisodeOptions::for_strategy(&interp, 1);
+    options.max_cycles = 12;
+    let mut sink = MemorySink::default();
+    let result = run_episode(&interp, &mut robot, &options, "ball_alone", &mut sink).unwrap();
+    let log = text(&sink.events);
+    assert!(log.contains("(a ball: shape only)"), "{log}");
+    assert_eq!(result.summary.counted, 1, "{log}");
+    assert_eq!(result.summary.end, EndReason::Done, "{log}");
+    assert!(result.summary.pushes <= 4, "{log}");
+}

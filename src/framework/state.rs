@@ -154,6 +154,7 @@ impl LoopState {
             match_fraction,
             candidates: evidence.candidates.len() as u32,
             source: evidence.best().map(|b| b.source),
+            round: evidence.round.is_some(),
             motion: last.motion,
             ratio: last.ratio,
             cumulative_ratio: self.tracked().map_or(1.0, |(_, m)| m.ratio.ratio),

@@ -131,6 +131,9 @@ pub struct EvaluationRow {
     /// written before it was recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<crate::perception::Source>,
+    /// The target was one ball before and after, matched by its shape alone.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub round: bool,
     /// Motion class of the best transform.
     pub motion: Motion,
     /// This push's likelihood ratio.

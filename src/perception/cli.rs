@@ -158,10 +158,18 @@ pub fn report(ev: &Evidence, model: &LikelihoodModel, json: bool) -> String {
             "correspondences": ev.features.1,
             "image_motion_px": ev.image_motion_px,
             "tracked_motion_px": ev.tracked_motion_px,
+            "round_radius": ev.round,
         })
         .to_string();
     }
     let mut s = format!("topology: {}\n", ev.topology.name());
+    if let Some(r) = ev.round {
+        let _ = writeln!(
+            s,
+            "round: one ball of radius {:.1} cm before and after, matched by shape alone",
+            r * 100.0
+        );
+    }
     let _ = writeln!(
         s,
         "features: {} corners, {} correspondences; image motion: tracked median {}, best transform mean {}",

@@ -13,6 +13,7 @@ use super::matching::{MatchParams, Topology, match_target};
 use super::refine::refine;
 use super::rigid::{RigidParams, cascaded_ransac};
 use super::shape::{ShapeParams, shape_candidates};
+use super::sphere::{RoundParams, resting_ball};
 use super::units::{SceneState, UnitId};
 use super::visibility::camera_normals;
 
@@ -96,6 +97,8 @@ pub struct EvaluateParams {
     pub shape_fallback: ShapeFallback,
     /// ICP steps that refine the best candidate of a moved unit (0 = none, the paper).
     pub refine: usize,
+    /// When a target that is one resting ball before and after is matched by shape alone.
+    pub round: RoundParams,
 }
 
 impl Default for EvaluateParams {
@@ -110,6 +113,7 @@ impl Default for EvaluateParams {
             min_target_points: 20,
             shape_fallback: ShapeFallback::default(),
             refine: 3,
+            round: RoundParams::default(),
         }
     }
 }
@@ -154,6 +158,9 @@ pub struct Evidence {
     /// Camera resolution `[width, height]` of the pair (selects the likelihood model fitted
     /// at it, see [`super::LikelihoodModel::for_resolution`]); `None` without evaluation.
     pub resolution: Option<[u32; 2]>,
+    /// The radius of the ball the target is, before and after, when the dense match left
+    /// out its colour test (see [`EvaluateParams::round`]).
+    pub round: Option<f64>,
 }
 
 impl Evidence {
@@ -194,6 +201,7 @@ impl Evidence {
             image_motion_px: None,
             dense_points: 0,
             resolution: None,
+            round: None,
         }
     }
 }
@@ -219,7 +227,8 @@ pub fn evaluate(
     }
     let (bo, ao) = (before.observation, after.observation);
     // Evaluation frame, target cloud, target pixels and after mask.
-    let (topology, eval_from_before, eval_from_after, cloud, mask, occluders) = match target {
+    let (topology, eval_from_before, eval_from_after, cloud, mask, occluders, round) = match target
+    {
         Target::All => {
             let c = Cloud::from_observation(bo);
             (
@@ -227,6 +236,7 @@ pub fn evaluate(
                 Isometry3::identity(),
                 Isometry3::identity(),
                 c,
+                None,
                 None,
                 None,
             )
@@ -261,11 +271,19 @@ pub fn evaluate(
                 .iter()
                 .map(|&l| l != u32::MAX && l != a.0)
                 .collect();
-            (topo, eb, ea, unit.cloud.clone(), Some(m), Some(o))
+            // One ball before and after: it rolled, and its texture turned with it.
+            let round = resting_ball(&unit.cloud.points, &params.round).filter(|_| {
+                after
+                    .scene
+                    .unit(a)
+                    .is_some_and(|u| resting_ball(&u.cloud.points, &params.round).is_some())
+            });
+            (topo, eb, ea, unit.cloud.clone(), Some(m), Some(o), round)
         }
     };
     let mut ev = Evidence::none(topology);
     ev.resolution = Some([kb.width, kb.height]);
+    ev.round = round.map(|f| f.radius);
     ev.centroid = cloud.centroid();
     if cloud.len() < params.min_target_points.max(3) {
         return Ok(ev);
@@ -320,6 +338,13 @@ pub fn evaluate(
     let mut dense_params = params.dense.clone();
     if target == Target::All {
         dense_params.visibility.enabled = false;
+    }
+    // A ball's texture turns as it rolls, and a speckle as fine as the match radius fails
+    // the colour test under even its true motion (docs/evidence.md); its shape does not.
+    // No two RGB colours are more than 441.7 apart.
+    if round.is_some() {
+        dense_params.color_tolerance = 442.0;
+        dense_params.shading = None;
     }
     let dense_params = &dense_params;
     // Normals of the before view, evaluation frame, for the facing test.

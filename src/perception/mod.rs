@@ -59,6 +59,7 @@ pub mod refine;
 pub mod rigid;
 pub mod segment;
 pub mod shape;
+pub mod sphere;
 pub mod synth;
 pub mod units;
 pub mod visibility;

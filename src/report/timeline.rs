@@ -234,6 +234,7 @@ mod tests {
                 match_fraction: Some(0.9),
                 candidates: 3,
                 source: None,
+                round: false,
                 motion: Motion::Large,
                 ratio: 2.0,
                 cumulative_ratio,

@@ -198,6 +198,9 @@ pub fn render(event: &Event) -> String {
                     t * 100.0
                 );
             }
+            if e.round {
+                let _ = write!(s, " (a ball: shape only)");
+            }
             let _ = write!(
                 s,
                 "; {} motion; ratio {:.2}, cumulative {:.2}",
