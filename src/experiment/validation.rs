@@ -128,10 +128,13 @@ pub fn choose_floor(
             (s.mean_youden * 1e4).round() as i64,
         )
     };
+    // When validation cannot tell floors apart, the lower one: a poor push then counts
+    // more against its unit, and on the design heaps the loop made fewer multiple-item
+    // grasps with it in both such ties measured (docs/evidence.md).
     let best = (0..scores.len()).max_by(|&a, &b| {
         key(&scores[a])
             .cmp(&key(&scores[b]))
-            .then(scores[a].floor.total_cmp(&scores[b].floor))
+            .then(scores[b].floor.total_cmp(&scores[a].floor))
     })?;
     Some((scores, best))
 }
@@ -218,8 +221,8 @@ mod tests {
         assert_eq!(scores.len(), 2);
         assert!(scores[1].mean_auc > scores[0].mean_auc, "{scores:?}");
         assert_eq!(scores[best].floor, 0.5);
-        // Equal scores choose the higher floor.
+        // Equal scores choose the lower floor.
         let (_, best) = choose_floor(&m, &[0.3, 0.2], &validation[1..2], 5, 6.0).unwrap();
-        assert_eq!(best, 0);
+        assert_eq!(best, 1);
     }
 }
