@@ -414,3 +414,38 @@ fn grabber_image_motion_agrees_with_opencv_phase_correlation() {
         "our image motion {motion} px, phase correlation {global} px"
     );
 }
+
+/// The sphere fit that lets a unit be matched by its shape alone takes nothing of the real
+/// recordings for a resting ball: the carton and bottles, the mug and the units of the
+/// grabber frames are none, though the fit finds a sphere of some radius for each.
+#[test]
+fn no_unit_of_the_real_recordings_is_taken_for_a_resting_ball() {
+    use pile::perception::sphere::{RoundParams, fit_sphere, resting_ball};
+    let Some(dir) = common::real_data("no_unit_of_the_real_recordings_is_a_ball") else {
+        return;
+    };
+    let params = RoundParams::default();
+    let mut units = 0;
+    for file in [MILK, MUG, GRAB0, GRAB1] {
+        let obs = load_observation(&dir.join(file)).unwrap();
+        let scene = segment(&obs, &SegmentParams::default()).unwrap();
+        for u in &scene.units {
+            let fit = fit_sphere(&u.cloud.points, params.tolerance);
+            assert!(
+                fit.is_some(),
+                "{file}: unit {} has no sphere at all",
+                u.id.0
+            );
+            assert_eq!(
+                resting_ball(&u.cloud.points, &params),
+                None,
+                "{file}: unit {} ({} points, {:.0} cm2)",
+                u.id.0,
+                u.cloud.len(),
+                u.footprint_area * 1e4
+            );
+            units += 1;
+        }
+    }
+    assert!(units >= 15, "{units} units");
+}
