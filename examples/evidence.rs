@@ -46,10 +46,9 @@ fn configs() -> Vec<(&'static str, EvaluateParams)> {
     rgb.dense.shading = None;
     let mut rgb_below = below(0.95);
     rgb_below.dense.shading = None;
-    // The match without its colour test: no two RGB colours are more than 441.7 apart.
+    // The match without its colour test.
     let mut geom = EvaluateParams::default();
-    geom.dense.color_tolerance = 442.0;
-    geom.dense.shading = None;
+    geom.dense = geom.dense.without_colour();
     vec![
         ("geom", geom),
         ("paper", paper),

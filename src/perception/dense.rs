@@ -52,6 +52,18 @@ impl Default for DenseParams {
     }
 }
 
+impl DenseParams {
+    /// The same match without its colour test: a moved point matches when any after-point
+    /// lies within the radius (no two RGB colours are more than 441.7 apart).
+    pub fn without_colour(&self) -> DenseParams {
+        DenseParams {
+            color_tolerance: 442.0,
+            shading: None,
+            ..self.clone()
+        }
+    }
+}
+
 /// Largest brightness change of a surface point between two views that the colour test
 /// allows by default: the simulator's Lambert shading (0.35 + 0.65 cos) changes a point's
 /// brightness by up to 1.6 times when it turns by 50 degrees, the roll of a 4.4 cm ball

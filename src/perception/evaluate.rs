@@ -341,10 +341,8 @@ pub fn evaluate(
     }
     // A ball's texture turns as it rolls, and a speckle as fine as the match radius fails
     // the colour test under even its true motion (docs/evidence.md); its shape does not.
-    // No two RGB colours are more than 441.7 apart.
     if round.is_some() {
-        dense_params.color_tolerance = 442.0;
-        dense_params.shading = None;
+        dense_params = dense_params.without_colour();
     }
     let dense_params = &dense_params;
     // Normals of the before view, evaluation frame, for the facing test.
