@@ -41,6 +41,22 @@ fn episode(
     (sink.events, result, scoring)
 }
 
+/// The first strategy of `file`, seed 1, for at most `max_cycles` on `robot`.
+fn shipped_on(
+    file: &str,
+    robot: &mut SimRobot,
+    max_cycles: u32,
+    scene: &str,
+) -> (MemorySink, pile::framework::EpisodeResult) {
+    let program = common::program(file, &std::fs::read_to_string(file).unwrap());
+    let interp = Interpreter::new(&program, &program.strategies[0].name).unwrap();
+    let mut options = EpisodeOptions::for_strategy(&interp, 1);
+    options.max_cycles = max_cycles;
+    let mut sink = MemorySink::default();
+    let result = run_episode(&interp, robot, &options, scene, &mut sink).unwrap();
+    (sink, result)
+}
+
 fn text(events: &[Event]) -> String {
     events.iter().map(trace::render).collect()
 }
@@ -391,13 +407,7 @@ fn a_unit_no_push_can_reach_is_left_out_and_the_episode_goes_on() {
         [0.08, 0.06, 0.04],
         (0.0, 0.0),
     );
-    let file = "strategies/fixed.pile";
-    let program = common::program(file, &std::fs::read_to_string(file).unwrap());
-    let interp = Interpreter::new(&program, "fixed").unwrap();
-    let mut options = EpisodeOptions::for_strategy(&interp, 1);
-    options.max_cycles = 3;
-    let mut sink = MemorySink::default();
-    let result = run_episode(&interp, &mut robot, &options, "corner", &mut sink).unwrap();
+    let (sink, result) = shipped_on("strategies/fixed.pile", &mut robot, 3, "corner");
     let log = text(&sink.events);
     let skipped = sink.events.iter().any(|e| {
         matches!(
@@ -498,13 +508,7 @@ fn a_grasp_of_a_unit_wider_than_the_gripper_is_refused_and_the_test_push_made() 
 fn a_rolling_ball_alone_is_matched_by_its_shape_and_counted_after_two_pushes() {
     let scene = Scene::load("tests/scenes/ball_alone.toml").unwrap();
     let mut robot = SimRobot::new(scene).unwrap();
-    let file = "strategies/adaptive.pile";
-    let program = common::program(file, &std::fs::read_to_string(file).unwrap());
-    let interp = Interpreter::new(&program, "adaptive").unwrap();
-    let mut options = EpisodeOptions::for_strategy(&interp, 1);
-    options.max_cycles = 12;
-    let mut sink = MemorySink::default();
-    let result = run_episode(&interp, &mut robot, &options, "ball_alone", &mut sink).unwrap();
+    let (sink, result) = shipped_on("strategies/adaptive.pile", &mut robot, 12, "ball_alone");
     let log = text(&sink.events);
     assert!(log.contains("(a ball: shape only)"), "{log}");
     assert_eq!(result.summary.counted, 1, "{log}");
