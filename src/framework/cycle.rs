@@ -181,6 +181,8 @@ pub struct PushHistory<'a> {
     pub retry: u32,
     /// Unit directions of the pushes tried on it since it was chosen (`direction: untried`).
     pub tried: &'a [Vector2<f64>],
+    /// The match fraction of its last push with evidence (0 without).
+    pub last_match: f64,
 }
 
 /// Plan a push of `target` among the other units, inside `workspace`, by the action's
@@ -204,6 +206,7 @@ pub fn plan_push(
         workspace: &bounds(workspace),
         pile_centre: pile_centre(scene),
         tried: history.tried,
+        last_match: history.last_match,
     };
     planner.plan_around(
         &footprint(unit),

@@ -375,6 +375,7 @@ impl Run<'_, '_> {
                 let history = cycle::PushHistory {
                     retry: memory.unmoved,
                     tried: &memory.directions,
+                    last_match: memory.last_match,
                 };
                 let plan = match cycle::plan_push(
                     &o.push, &now.scene, target, &push, &workspace, seed, history,

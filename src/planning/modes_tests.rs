@@ -79,6 +79,7 @@ fn plan(
         workspace: &table(),
         pile_centre: centre,
         tried,
+        last_match: 0.0,
     };
     PushPlanner::default()
         .plan_around(target, ON_TABLE, &around, action, 7, 0)
@@ -94,15 +95,52 @@ fn along_and_across_push_on_the_principal_axes() {
     assert!(across.direction.y.abs() > 0.99, "{across:?}");
 }
 
-#[test]
-fn a_joint_push_shears_the_smaller_side_along_the_neck() {
-    // A 6 x 6 cm box with a 4 x 2 cm bar on its right: the neck runs along y at x = 6 cm.
+/// A 6 x 6 cm box with a 4 x 2 cm bar on its right: the neck runs along y at x = 6 cm.
+fn box_with_bar() -> Footprint {
     let mut points = filled(0.0, 0.0, 0.06, 0.06);
     points.extend(filled(0.062, 0.02, 0.10, 0.04));
-    let target = unit(points);
+    unit(points)
+}
+
+#[test]
+fn a_joint_push_shears_the_smaller_side_along_the_neck() {
+    let target = box_with_bar();
     let p = plan(&target, &push(Direction::Joint), &[], Point2::origin());
     assert!(p.direction.y.abs() > 0.95, "along the neck: {p:?}");
     assert!(p.contact.x > 0.06, "on the bar's side: {p:?}");
+}
+
+#[test]
+fn a_joint_push_that_moved_part_of_the_unit_goes_on_the_same_way() {
+    let target = box_with_bar();
+    let first = plan(&target, &push(Direction::Joint), &[], Point2::origin());
+    let retry = |last_match: f64| {
+        let tried = [first.direction];
+        let around = Surroundings {
+            others: &[],
+            workspace: &table(),
+            pile_centre: Point2::origin(),
+            tried: &tried,
+            last_match,
+        };
+        PushPlanner::default()
+            .plan_around(&target, ON_TABLE, &around, &push(Direction::Joint), 7, 1)
+            .expect("a push")
+    };
+    // The bar slid along the neck but the unit stayed whole (most of it did not move):
+    // pushed on the same way, further, not back.
+    let on = retry(0.84);
+    assert!(
+        on.direction.dot(&first.direction) > 0.95,
+        "{first:?} then {on:?}"
+    );
+    assert!(on.motion > first.motion, "{first:?} then {on:?}");
+    // Nothing moved at all: the next line, as for any push that left its target.
+    let other = retry(0.999);
+    assert!(
+        other.direction.dot(&first.direction) < -0.95,
+        "{first:?} then {other:?}"
+    );
 }
 
 #[test]

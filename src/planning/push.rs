@@ -49,6 +49,10 @@ pub const MIN_PUSH: f64 = 0.015;
 /// Width of the two closed fingertips across the push, metres (two 1 cm pads).
 const FINGERTIPS_WIDTH: f64 = 0.02;
 
+/// A push that moved its unit less than perception can measure but left less than this
+/// fraction of it matching moved a part of it (see `plan_around`).
+const PART_MOVED: f64 = 0.95;
+
 /// Heights of the target's visible points above the table, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heights {
@@ -57,6 +61,12 @@ pub struct Heights {
     pub bottom: f64,
     /// The highest.
     pub top: f64,
+}
+
+/// Whether a target with these heights rests on other units: its lower half is not there
+/// (its lowest point is above both the requested height and half its top).
+fn resting(heights: Heights, requested: f64) -> bool {
+    heights.bottom > requested.max(0.5 * heights.top)
 }
 
 /// A planned push, ready to become a robot command.
@@ -126,6 +136,8 @@ pub struct Surroundings<'a> {
     pub pile_centre: Point2<f64>,
     /// Unit directions of the pushes tried on the target since it was chosen (`untried`).
     pub tried: &'a [Vector2<f64>],
+    /// The match fraction of the target's last push with evidence (0 without).
+    pub last_match: f64,
 }
 
 /// The candidate ranked `retry`-th (modulo their number) by `key`, highest first; among
@@ -192,6 +204,7 @@ impl PushPlanner {
             workspace,
             pile_centre: target.centroid,
             tried: &[],
+            last_match: 0.0,
         };
         self.plan_around(target, heights, &around, action, seed, retry)
     }
@@ -219,7 +232,7 @@ impl PushPlanner {
                 points: target.polygon.len(),
             });
         }
-        let height = self.height(heights, action.height);
+        let height = self.retry_height(heights, action.height, retry);
         let extra = RETRY_STEP * f64::from(retry);
         let candidates: Vec<Candidate> = target
             .boundary_samples(self.samples)
@@ -265,6 +278,21 @@ impl PushPlanner {
                 .filter(|c| c.room >= self.gripper_clearance)
                 .collect();
             let refs: Vec<&Candidate> = on_lines.iter().collect();
+            // A joint push that moved part of the unit without splitting it (no motion
+            // measured, the rest matching less than `PART_MOVED`) is carried on, not
+            // reversed: the line nearest the last push's direction, further each retry.
+            // Reversed, it brought back what the last push had slid along the joint (on the
+            // design heaps a rock went back and forth across a heap eleven times).
+            let part_moved = retry > 0 && around.last_match < PART_MOVED;
+            if let (Direction::Joint, Some(last), true) =
+                (action.direction, around.tried.last(), part_moved)
+                && let Some(on) = refs.iter().max_by(|a, b| {
+                    let along = |c: &Candidate| c.plan.direction.dot(last);
+                    along(a).total_cmp(&along(b))
+                })
+            {
+                return Ok(on.plan);
+            }
             if !refs.is_empty() {
                 return Ok(ranked(&refs, retry, |c| c.score).plan);
             }
@@ -398,9 +426,21 @@ impl PushPlanner {
             .min_by(f64::total_cmp)
     }
 
+    /// [`height`](Self::height) after `retry` pushes that left the target where it was: each
+    /// halves it, down to the lowest, since such a push most often passed over the low items
+    /// at the edge of a heap (a straw 1.6 cm thick under fingertips at 1.6 cm, pushed twelve
+    /// times on the design heaps). A target resting on other units keeps its middle.
+    pub fn retry_height(&self, heights: Heights, requested: f64, retry: u32) -> f64 {
+        let height = self.height(heights, requested);
+        if resting(heights, requested) || retry == 0 {
+            return height;
+        }
+        (height * 0.5f64.powi(retry.min(16) as i32)).max(self.min_height)
+    }
+
     /// The fingertip height for a target with these heights and a requested height.
     pub fn height(&self, heights: Heights, requested: f64) -> f64 {
-        if heights.bottom > requested.max(0.5 * heights.top) {
+        if resting(heights, requested) {
             // Resting on other units (its lower half is not there): push it at its middle.
             0.5 * (heights.bottom + heights.top)
         } else {
@@ -689,6 +729,12 @@ mod tests {
             top: 0.10,
         };
         assert!((p.height(up, 0.02) - 0.08).abs() < 1e-12);
+        // A push that left its target where it was is tried lower, down to the lowest; the
+        // mug on the pile stays at its middle.
+        assert!((p.retry_height(ON_TABLE, 0.02, 1) - 0.01).abs() < 1e-12);
+        assert!((p.retry_height(ON_TABLE, 0.02, 2) - 0.005).abs() < 1e-12);
+        assert_eq!(p.retry_height(ON_TABLE, 0.02, 40), 0.005);
+        assert!((p.retry_height(up, 0.02, 3) - 0.08).abs() < 1e-12);
         let target = Footprint::rectangle(Point2::origin(), 0.04, 0.04);
         let plan = p
             .plan(&target, low, &[], &table(), &action(Direction::Away), 0)
