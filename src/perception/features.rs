@@ -4,7 +4,7 @@
 
 use nalgebra::Point3;
 use opencv::core::{
-    Mat, Point2f, Size, TermCriteria, TermCriteria_COUNT, TermCriteria_EPS, Vector,
+    Mat, Point2f, Size, TermCriteria, TermCriteria_COUNT, TermCriteria_EPS, ToInputArray, Vector,
 };
 use opencv::prelude::*;
 use opencv::{imgproc, video};
@@ -92,6 +92,78 @@ fn grey(obs: &Observation) -> Result<Mat, PerceptionError> {
     Ok(Mat::new_rows_cols_with_data(k.height as i32, k.width as i32, &g)?.try_clone()?)
 }
 
+/// Rows and columns of image around the target's pixels that corner detection reads:
+/// beyond the Harris window (Sobel and block, a pixel each) and the non-maximum suppression's
+/// 3 x 3 dilation, so that every response inside the target is what the whole image gives.
+const CORNER_MARGIN: usize = 8;
+
+/// `goodFeaturesToTrack` with the Harris score on the pixels of `grey` (`w` x `h`) where
+/// `inside` is set, run on the target's bounding box widened by [`CORNER_MARGIN`] instead
+/// of the whole image: the same corners in the same order (the strongest response and the
+/// threshold are taken inside the mask, the minimum distance is checked between corners
+/// whatever the grid's origin), for a fraction of the pixels.
+fn corners_inside(
+    grey: &Mat,
+    inside: &[u8],
+    (w, h): (usize, usize),
+    pixels: &[u32],
+    p: &FeatureParams,
+) -> Result<Vector<Point2f>, PerceptionError> {
+    let Some((x0, y0, x1, y1)) = pixels.iter().fold(None, |b, &px| {
+        let (x, y) = (px as usize % w, px as usize / w);
+        Some(match b {
+            None => (x, y, x, y),
+            Some((a, b, c, d)) => (x.min(a), y.min(b), x.max(c), y.max(d)),
+        })
+    }) else {
+        return Ok(Vector::new());
+    };
+    let (x0, y0) = (
+        x0.saturating_sub(CORNER_MARGIN),
+        y0.saturating_sub(CORNER_MARGIN),
+    );
+    let (x1, y1) = (
+        (x1 + CORNER_MARGIN).min(w - 1),
+        (y1 + CORNER_MARGIN).min(h - 1),
+    );
+    let (cw, ch) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mut image = Vec::with_capacity(cw * ch);
+    let mut mask = Vec::with_capacity(cw * ch);
+    let data = grey.data_bytes()?;
+    for y in y0..=y1 {
+        image.extend_from_slice(&data[y * w + x0..=y * w + x1]);
+        mask.extend_from_slice(&inside[y * w + x0..=y * w + x1]);
+    }
+    let image = Mat::new_rows_cols_with_data(ch as i32, cw as i32, &image)?;
+    let mask = Mat::new_rows_cols_with_data(ch as i32, cw as i32, &mask)?;
+    Ok(harris(&image, &mask, p)?
+        .iter()
+        .map(|c| Point2f::new(c.x + x0 as f32, c.y + y0 as f32))
+        .collect())
+}
+
+/// OpenCV's `goodFeaturesToTrack` with the Harris score on the pixels of `image` where
+/// `mask` is set.
+fn harris(
+    image: &impl ToInputArray,
+    mask: &impl ToInputArray,
+    p: &FeatureParams,
+) -> Result<Vector<Point2f>, PerceptionError> {
+    let mut corners = Vector::<Point2f>::new();
+    imgproc::good_features_to_track(
+        image,
+        &mut corners,
+        p.max_corners,
+        p.quality,
+        p.min_distance,
+        mask,
+        p.block_size,
+        true,
+        p.harris_k,
+    )?;
+    Ok(corners)
+}
+
 /// Detects corners in `pixels` of `before` and tracks them into `after`; a track counts
 /// only where both ends have depth and, with `after_mask`, the end lies in the mask.
 pub fn track(
@@ -108,20 +180,8 @@ pub fn track(
     for &px in pixels {
         inside[px as usize] = 255;
     }
-    let mask = Mat::new_rows_cols_with_data(h as i32, w as i32, &inside)?;
     let (g0, g1) = (grey(before)?, grey(after)?);
-    let mut corners = Vector::<Point2f>::new();
-    imgproc::good_features_to_track(
-        &g0,
-        &mut corners,
-        p.max_corners,
-        p.quality,
-        p.min_distance,
-        &mask,
-        p.block_size,
-        true,
-        p.harris_k,
-    )?;
+    let corners = corners_inside(&g0, &inside, (w, h), pixels, p)?;
     let mut out = Tracks {
         corners: corners.len(),
         ..Tracks::default()
@@ -198,4 +258,61 @@ pub fn track(
     motions.sort_by(f64::total_cmp);
     out.median_motion_px = motions.get(motions.len() / 2).copied();
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 160 x 120 grey image of blocks of pseudo-random brightness (corners everywhere),
+    /// and a mask: an L-shaped region that touches the image's left edge.
+    fn textured() -> (Mat, Vec<u8>, Vec<u32>) {
+        let (w, h) = (160usize, 120usize);
+        let mut g = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let cell = (x / 4 * 7919 + y / 4 * 104_729) as u64;
+                let z = (cell ^ (cell >> 7)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                g[y * w + x] = ((z ^ (z >> 29)) >> 56) as u8;
+            }
+        }
+        let mut inside = vec![0u8; w * h];
+        let mut pixels = Vec::new();
+        for y in 20..90 {
+            for x in 0..70 {
+                if x < 30 || y > 60 {
+                    inside[y * w + x] = 255;
+                    pixels.push((y * w + x) as u32);
+                }
+            }
+        }
+        let image = Mat::new_rows_cols_with_data(h as i32, w as i32, &g)
+            .unwrap()
+            .try_clone()
+            .unwrap();
+        (image, inside, pixels)
+    }
+
+    #[test]
+    fn corners_on_the_target_box_are_the_corners_on_the_whole_image() {
+        let (image, inside, pixels) = textured();
+        for width in [640, 320] {
+            let p = FeatureParams::default().for_width(width);
+            let mask = Mat::new_rows_cols_with_data(120, 160, &inside).unwrap();
+            let whole = harris(&image, &mask, &p).unwrap();
+            let cropped = corners_inside(&image, &inside, (160, 120), &pixels, &p).unwrap();
+            assert!(
+                whole.len() > 20,
+                "a textured target has corners: {}",
+                whole.len()
+            );
+            assert_eq!(
+                whole.to_vec(),
+                cropped.to_vec(),
+                "at reference width {width}"
+            );
+        }
+        let none = corners_inside(&image, &inside, (160, 120), &[], &FeatureParams::default());
+        assert!(none.unwrap().is_empty());
+    }
 }
