@@ -69,7 +69,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut robot = SimRobot::from_file(&scene, Some(seed))?;
     println!("{name}, seed {seed}: {}", scene.display());
     for (line, e) in &events {
-        if e["event"] != "act" || e["action"] == "skip" {
+        // Only pushes and grasps move anything (a `skip` act is a push the planner had none for).
+        if e["event"] != "act" || !(e["action"] == "push" || e["action"] == "grasp") {
             continue;
         }
         let cycle = e["cycle"]

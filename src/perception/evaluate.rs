@@ -258,8 +258,9 @@ pub fn evaluate(
                 (Some(_), Some(_)) => after.scene.table_from_camera,
                 _ => eb,
             };
+            let after_unit = after.scene.unit(a);
             let mut m = vec![false; ao.depth.len()];
-            if let Some(u) = after.scene.unit(a) {
+            if let Some(u) = after_unit {
                 for &px in &u.cloud.pixels {
                     m[px as usize] = true;
                 }
@@ -273,10 +274,7 @@ pub fn evaluate(
                 .collect();
             // One ball before and after: it rolled, and its texture turned with it.
             let round = resting_ball(&unit.cloud.points, &params.round).filter(|_| {
-                after
-                    .scene
-                    .unit(a)
-                    .is_some_and(|u| resting_ball(&u.cloud.points, &params.round).is_some())
+                after_unit.is_some_and(|u| resting_ball(&u.cloud.points, &params.round).is_some())
             });
             (topo, eb, ea, unit.cloud.clone(), Some(m), Some(o), round)
         }

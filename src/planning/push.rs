@@ -284,8 +284,9 @@ impl PushPlanner {
             // Reversed, it brought back what the last push had slid along the joint (on the
             // design heaps a rock went back and forth across a heap eleven times).
             let part_moved = retry > 0 && around.last_match < PART_MOVED;
-            if let (Direction::Joint, Some(last), true) =
-                (action.direction, around.tried.last(), part_moved)
+            if action.direction == Direction::Joint
+                && part_moved
+                && let Some(last) = around.tried.last()
                 && let Some(on) = refs.iter().max_by(|a, b| {
                     let along = |c: &Candidate| c.plan.direction.dot(last);
                     along(a).total_cmp(&along(b))
