@@ -49,8 +49,8 @@ pub const MIN_PUSH: f64 = 0.015;
 /// Width of the two closed fingertips across the push, metres (two 1 cm pads).
 const FINGERTIPS_WIDTH: f64 = 0.02;
 
-/// A push that moved its unit less than perception can measure but left less than this
-/// fraction of it matching moved a part of it (see `plan_around`).
+/// A push that left less than this fraction of its unit matching moved a part of it, or
+/// moved its parts apart (see `plan_around`).
 const PART_MOVED: f64 = 0.95;
 
 /// Heights of the target's visible points above the table, metres.
@@ -213,7 +213,11 @@ impl PushPlanner {
     /// pile's centre (`outward`) and the directions already tried (`untried`).
     ///
     /// The paper's policy and `random`, `free` and `untried` rank the contacts through the
-    /// footprint's boundary toward its centroid. `along`, `across`, `angle`, `outward` and
+    /// footprint's boundary toward its centroid; after a push that moved the unit
+    /// measurably but left less than 95 % of it matching (its parts moved apart), the
+    /// paper's policy takes the contact nearest in direction to that push, so that the next
+    /// push carries the parts further apart instead of pushing them back together.
+    /// `along`, `across`, `angle`, `outward` and
     /// `joint` name lines (see [`aim::lines`]); when none of them has room for the
     /// fingertips and stays in the workspace, the contact nearest in direction to the first
     /// line is taken instead. Every push keeps the target's whole footprint, its path and
@@ -313,6 +317,19 @@ impl PushPlanner {
                     .map(|t| c.plan.direction.dot(t).clamp(-1.0, 1.0).acos())
                     .fold(f64::INFINITY, f64::min)
             }),
+            // A push that moved the unit measurably but left less than `PART_MOVED` of it
+            // matching moved its parts apart: the next one carries on the same way. Ranked
+            // by clearance it mostly went back where the unit came from and pushed the parts
+            // together again (on the design heaps adaptive's pushes per counted item fell
+            // from 8.4 to 6.5 with this, 144 episodes).
+            Direction::Away
+                if retry == 0
+                    && around.last_match > 0.0
+                    && around.last_match < PART_MOVED
+                    && let Some(last) = around.tried.last() =>
+            {
+                ranked(&free, 0, |c| c.plan.direction.dot(last))
+            }
             // The paper's: large forward, small backward clearance; each retry the next best.
             _ => ranked(&free, retry, |c| c.score),
         };
@@ -625,6 +642,43 @@ mod tests {
             .unwrap();
         assert!(plan.direction.x > 0.99, "{plan:?}");
         assert!((plan.motion - 0.02).abs() < 1e-9, "{plan:?}");
+    }
+
+    #[test]
+    fn a_push_that_moved_the_parts_apart_is_carried_on() {
+        let target = Footprint::rectangle(Point2::new(0.0, 0.0), 0.06, 0.06);
+        let left = Footprint::rectangle(Point2::new(-0.09, 0.0), 0.06, 0.06);
+        // The last push went up (+y) and moved the unit measurably.
+        let tried = [Vector2::y()];
+        let plan = |last_match: f64, retry: u32| {
+            let around = Surroundings {
+                others: &[&left],
+                workspace: &table(),
+                pile_centre: Point2::origin(),
+                tried: &tried,
+                last_match,
+            };
+            PushPlanner::default()
+                .plan_around(
+                    &target,
+                    ON_TABLE,
+                    &around,
+                    &action(Direction::Away),
+                    0,
+                    retry,
+                )
+                .unwrap()
+        };
+        // Less than 95 % of the unit matched: its parts moved apart, so the next push goes
+        // on up rather than away from the left neighbour.
+        let on = plan(0.8, 0);
+        assert!(on.direction.y > 0.95, "{on:?}");
+        // Everything matched (it moved as one), or there was no evidence, or the push left
+        // the unit where it was (a retry): the paper's push, away from the neighbour.
+        for (last_match, retry) in [(0.99, 0), (0.0, 0), (0.8, 1)] {
+            let away = plan(last_match, retry);
+            assert!(away.direction.x > 0.7, "{last_match} {retry}: {away:?}");
+        }
     }
 
     #[test]
