@@ -217,11 +217,11 @@ impl PushPlanner {
     /// measurably but left less than 95 % of it matching (its parts moved apart), the
     /// paper's policy takes the contact nearest in direction to that push, so that the next
     /// push carries the parts further apart instead of pushing them back together.
-    /// `along`, `across`, `angle`, `outward` and
-    /// `joint` name lines (see [`aim::lines`]); when none of them has room for the
-    /// fingertips and stays in the workspace, the contact nearest in direction to the first
-    /// line is taken instead. Every push keeps the target's whole footprint, its path and
-    /// the fingertips' start inside the workspace.
+    /// `along`, `across`, `angle`, `outward` and `joint` name lines (see [`aim::lines`]);
+    /// when none of them has room for the fingertips and stays in the workspace, the
+    /// contact nearest in direction to the first line is taken instead. Every push keeps
+    /// the target's whole footprint, its path and the fingertips' start inside the
+    /// workspace.
     pub fn plan_around(
         &self,
         target: &Footprint,
