@@ -13,11 +13,11 @@ use super::reload::{Reload, Reloader, StrategySource, param_texts};
 use super::state::LoopState;
 use super::summary::Summary;
 use super::trace::{self, ActRow, Event};
-use crate::eval::{Action, Decision, Interpreter, RuntimeError};
+use crate::eval::{Action, Decision, Interpreter, PushAction, RuntimeError};
 use crate::perception::{
     EvaluateParams, LikelihoodModel, Placement, PlacementParams, SegmentParams, SpatialUnit,
 };
-use crate::planning::{GraspPlanner, PlanError, PushPlanner};
+use crate::planning::{GraspPlan, GraspPlanner, PlanError, PushPlanner};
 use crate::robot::Robot;
 use crate::vocab::{EndReason, PerceptionKind, UnitId};
 
@@ -366,9 +366,9 @@ impl Run<'_, '_> {
             .unit(target)
             .expect("the strategy chose a unit of the scene");
         let o = self.options;
-        let action = self.graspable(cycle, (target, unit), action, now, robot, observer)?;
-        match action {
-            Action::Push(push) => {
+        let chosen = self.graspable(cycle, (target, unit), action, now, robot, observer)?;
+        match chosen {
+            Chosen::Push(push) => {
                 let seed = o.seed ^ (u64::from(cycle) << 32);
                 let workspace = robot.workspace();
                 let memory = self.state.memory.get(target);
@@ -426,9 +426,7 @@ impl Run<'_, '_> {
                 record(observer, Event::Evaluate { cycle, evaluation })?;
                 Ok(Step::Next(Box::new(after)))
             }
-            Action::Grasp(grasp) => {
-                let plan =
-                    cycle::plan_grasp(&o.grasp, o.grasp_probe, unit, &grasp, robot.max_opening());
+            Chosen::Grasp(plan) => {
                 let planned = Planned::Grasp(plan);
                 let act = planned.row();
                 record(
@@ -480,11 +478,11 @@ impl Run<'_, '_> {
         }
     }
 
-    /// `action`, unless it is a grasp of a unit wider than the gripper opens: the fingers
-    /// would land on the unit instead of closing around it (on the design heaps none of 29
-    /// such grasps held one item), so the strategy's test action is made instead, and the
-    /// trace says so, up to `max_refusals` times for one unit. A strategy whose test action
-    /// is not a push grasps anyway.
+    /// `action` (a grasp with its plan), unless it is a grasp of a unit wider than the
+    /// gripper opens: the fingers would land on the unit instead of closing around it (on
+    /// the design heaps none of 29 such grasps held one item), so the strategy's test action
+    /// is made instead, and the trace says so, up to `max_refusals` times for one unit. A
+    /// strategy whose test action is not a push grasps anyway.
     fn graspable(
         &mut self,
         cycle: u32,
@@ -493,9 +491,10 @@ impl Run<'_, '_> {
         now: &Perceived,
         robot: &dyn Robot,
         observer: &mut dyn Observer,
-    ) -> Result<Action, Failure> {
-        let Action::Grasp(grasp) = action else {
-            return Ok(action);
+    ) -> Result<Chosen, Failure> {
+        let grasp = match action {
+            Action::Push(push) => return Ok(Chosen::Push(push)),
+            Action::Grasp(grasp) => grasp,
         };
         let o = self.options;
         let max_opening = robot.max_opening();
@@ -503,7 +502,7 @@ impl Run<'_, '_> {
         if o.grasp.fits(&plan, max_opening)
             || self.state.memory.get(target).refused >= o.max_refusals
         {
-            return Ok(Action::Grasp(grasp));
+            return Ok(Chosen::Grasp(plan));
         }
         let ctx = LoopContext::new(&now.scene, &self.state);
         match self.interp().action(&ctx, target, false) {
@@ -518,9 +517,9 @@ impl Run<'_, '_> {
                         max_opening,
                     },
                 )?;
-                Ok(Action::Push(push))
+                Ok(Chosen::Push(push))
             }
-            Ok(Action::Grasp(_)) => Ok(Action::Grasp(grasp)),
+            Ok(Action::Grasp(_)) => Ok(Chosen::Grasp(plan)),
             Err(e) => Err(self.strategy_failure(e)),
         }
     }
@@ -532,6 +531,13 @@ impl Run<'_, '_> {
             message: render_plain(&located),
         })
     }
+}
+
+/// The action a cycle carries out: a push, or a grasp with its plan, made once by
+/// `graspable` (which turns a grasp of a unit wider than the gripper opens into a push).
+enum Chosen {
+    Push(PushAction),
+    Grasp(GraspPlan),
 }
 
 /// What a cycle leads to.
