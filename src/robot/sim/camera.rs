@@ -173,6 +173,9 @@ struct Traced {
     best: f32,
     /// |cos| of the angle between the surface normal and the ray.
     cos_inc: f32,
+    /// The depth noise's standard deviation there (m): a function of the hit alone, so
+    /// kept with it rather than computed again for every frame.
+    sigma: f64,
     rgb: [u8; 3],
     id: u16,
     /// Whether the projector's view of the hit is blocked: 0 not yet known, 1 no, 2 yes.
@@ -327,6 +330,7 @@ fn render_frame(
             Traced {
                 best: f32::MAX,
                 cos_inc: 0.0,
+                sigma: 0.0,
                 rgb: [0; 3],
                 id: 0,
                 shadow: 0,
@@ -338,6 +342,7 @@ fn render_frame(
     let mut depth = vec![f32::NAN; w * h];
     let mut ids = vec![0u16; w * h];
     let seed = noise::mix(world.seed ^ noise::mix(frame));
+    let quantiser = cam.noise.then(|| noise::Quantiser::new(k.fx));
     // Ray directions with unit optical-axis component (so the hit parameter is the depth z),
     // built from the camera axes in the table frame: no rotation per pixel.
     let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
@@ -383,7 +388,7 @@ fn render_frame(
                     recast += 1;
                 }
                 let best = cached.best;
-                let px = sense(cam, cached, hash, || {
+                let px = sense(quantiser.as_ref(), cached, hash, || {
                     let at = (u as i64, best);
                     in_projector_shadow(
                         at,
@@ -470,7 +475,8 @@ fn trace_pixel<'a>(
         .into_iter()
         .enumerate()
     {
-        if dir.z < 0.0 {
+        // The floor lies below the table: where the table is hit, the floor is farther.
+        if dir.z < 0.0 && plane.is_none() {
             let t = (z - origin.z) / dir.z;
             let p = origin + dir * t;
             if t < best && (x[0]..=x[1]).contains(&p.x) && (y[0]..=y[1]).contains(&p.y) {
@@ -503,20 +509,13 @@ fn trace_pixel<'a>(
     }
     let Some((it, ray, tri)) = hit_item else {
         return match plane {
-            Some(i) => Traced {
+            Some(i) => Traced::hit(
                 best,
-                cos_inc: Vector::Z.dot(-dir.normalize()).abs(),
-                rgb: PLANE_SHADED[i],
-                id: 0,
-                shadow: 0,
-            },
-            None => Traced {
-                best,
-                cos_inc: 0.0,
-                rgb: [0; 3],
-                id: 0,
-                shadow: 0,
-            },
+                Vector::Z.dot(-dir.normalize()).abs(),
+                PLANE_SHADED[i],
+                0,
+            ),
+            None => Traced::hit(best, 0.0, [0; 3], 0),
         };
     };
     let p = ray.origin + ray.dir * best;
@@ -532,12 +531,25 @@ fn trace_pixel<'a>(
         n = -n;
     }
     let normal = it.pose.rotation * n;
-    Traced {
+    Traced::hit(
         best,
-        cos_inc: normal.dot(-dir.normalize()).abs(),
-        rgb: shade(albedo(m, tri, bary, p, it.look), normal),
-        id: it.id,
-        shadow: 0,
+        normal.dot(-dir.normalize()).abs(),
+        shade(albedo(m, tri, bary, p, it.look), normal),
+        it.id,
+    )
+}
+
+impl Traced {
+    /// A hit at depth `best` (`f32::MAX`: none) whose normal makes `cos_inc` with the ray.
+    fn hit(best: f32, cos_inc: f32, rgb: [u8; 3], id: u16) -> Traced {
+        Traced {
+            best,
+            cos_inc,
+            sigma: noise::axial_sigma(f64::from(best), f64::from(cos_inc)),
+            rgb,
+            id,
+            shadow: 0,
+        }
     }
 }
 
@@ -553,10 +565,11 @@ fn shade(color: [f32; 3], normal: Vector) -> [u8; 3] {
 }
 
 /// Colour, depth and instance id the sensor reports for a traced pixel: the Kinect's depth
-/// noise, quantisation and dropouts (`shadowed` is asked, and its answer kept in `traced`,
-/// only when no cheaper cause drops the depth first).
+/// noise, quantisation and dropouts (`quantiser`: the camera's; `None` when it has no
+/// noise). `shadowed` is asked, and its answer kept in `traced`, only when no cheaper cause
+/// drops the depth first.
 fn sense(
-    cam: &Camera,
+    quantiser: Option<&noise::Quantiser>,
     traced: &mut Traced,
     hash: u64,
     shadowed: impl FnOnce() -> bool,
@@ -566,7 +579,7 @@ fn sense(
         return ([0, 0, 0], f32::NAN, 0);
     }
     let mut z = f64::from(best);
-    if cam.noise {
+    if let Some(quantiser) = quantiser {
         let cos_inc = f64::from(traced.cos_inc);
         let shadow = || {
             if traced.shadow == 0 {
@@ -577,8 +590,8 @@ fn sense(
         if cos_inc < 0.12 || noise::unit(hash) < 0.002 || shadow() {
             return (rgb, f32::NAN, id);
         }
-        z += noise::axial_sigma(z, cos_inc) * noise::gaussian(hash);
-        z = noise::quantise(z, cam.intrinsics.fx);
+        z += traced.sigma * noise::gaussian(hash);
+        z = quantiser.quantise(z);
     }
     if !(0.4..=4.0).contains(&z) {
         return (rgb, f32::NAN, id);

@@ -33,23 +33,18 @@ pub fn gaussian(h: u64) -> f64 {
 
 /// `x.round()` (halves away from zero), bit for bit, without the libm call that `round`
 /// is on baseline x86-64 (the renderer rounds three colour channels and a disparity per
-/// pixel). Truncation through an integer is exact below 2^52, and so is `x - trunc(x)`.
+/// pixel), and without a branch on the fraction (random from pixel to pixel, so half its
+/// branches were mispredicted). Truncation through an integer is exact below 2^52, and so
+/// is `x - trunc(x)`; the result has the sign of `x` (also a zero: -0.3 rounds to -0.0).
 pub fn round(x: f64) -> f64 {
     if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x.round();
     }
     let t = (x as i64) as f64;
     let f = x - t;
-    if f >= 0.5 {
-        t + 1.0
-    } else if f <= -0.5 {
-        t - 1.0
-    } else if t == 0.0 {
-        // Keeps the sign of a zero result (-0.3 rounds to -0.0).
-        0.0f64.copysign(x)
-    } else {
-        t
-    }
+    let up = f64::from(u8::from(f >= 0.5));
+    let down = f64::from(u8::from(f <= -0.5));
+    (t + up - down).copysign(x)
 }
 
 /// [`round`] for `f32`: an `f32` is exact in `f64`, and its rounding is an integer an
@@ -74,6 +69,42 @@ pub fn quantise(z: f64, fx: f64) -> f64 {
     let k = fx * 0.075 * 8.0;
     let d = round(k / z);
     if d <= 0.0 { f64::NAN } else { k / d }
+}
+
+/// [`quantise`] for one focal length, with the depths of the first [`Quantiser::STEPS`]
+/// disparities computed once (the same quotient, so the same bits) instead of for every
+/// pixel: one division a pixel fewer.
+#[derive(Debug, Clone)]
+pub struct Quantiser {
+    k: f64,
+    depths: Vec<f64>,
+}
+
+impl Quantiser {
+    /// Disparities with a precomputed depth: 1/8-pixel steps down to k / 2048, about 15 cm
+    /// at the Kinect's focal length, nearer than it measures.
+    pub const STEPS: usize = 2048;
+
+    /// The quantiser of a camera with focal length `fx` (px).
+    pub fn new(fx: f64) -> Quantiser {
+        let k = fx * 0.075 * 8.0;
+        Quantiser {
+            k,
+            depths: (0..Self::STEPS).map(|d| k / d as f64).collect(),
+        }
+    }
+
+    /// `quantise(z, fx)`, bit for bit.
+    pub fn quantise(&self, z: f64) -> f64 {
+        let d = round(self.k / z);
+        if d <= 0.0 {
+            f64::NAN
+        } else if d < Self::STEPS as f64 {
+            self.depths[d as usize]
+        } else {
+            self.k / d
+        }
+    }
 }
 
 #[cfg(test)]
@@ -126,6 +157,38 @@ mod tests {
             assert_eq!(round_f32(y).to_bits(), y.round().to_bits(), "{y}");
             let next = f32::from_bits(y.to_bits().wrapping_add(1));
             assert_eq!(round_f32(next).to_bits(), next.round().to_bits(), "{next}");
+        }
+    }
+
+    #[test]
+    fn the_quantiser_is_quantise_bit_for_bit() {
+        for fx in [525.0, 262.5, 131.25, 600.3] {
+            let q = Quantiser::new(fx);
+            for i in 0..100_000u64 {
+                let z = unit(mix(i)) * 6.0 - 0.5;
+                assert_eq!(
+                    q.quantise(z).to_bits(),
+                    quantise(z, fx).to_bits(),
+                    "{fx} {z}"
+                );
+            }
+            for z in [
+                0.0,
+                -0.0,
+                1e-9,
+                f64::NAN,
+                f64::INFINITY,
+                0.1,
+                0.15,
+                0.16,
+                100.0,
+            ] {
+                assert_eq!(
+                    q.quantise(z).to_bits(),
+                    quantise(z, fx).to_bits(),
+                    "{fx} {z}"
+                );
+            }
         }
     }
 
