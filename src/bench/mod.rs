@@ -109,9 +109,8 @@ fn bench_scene(
         let mut robot = settle.time(|| SimRobot::new(seeded))?;
         items = robot.world().items.len();
         for _ in 0..options.repeats {
-            // A whole frame: the loop's observe reuses the previous frame's rays. The
-            // buffers stay allocated, as from one frame to the next in the loop.
-            robot.world_mut().render_cache.invalidate();
+            // A whole frame: the loop's observe reuses the previous frame's rays.
+            robot.world_mut().render_cache = Default::default();
             let (obs, _) = render.time(|| robot.world_mut().render_with_truth());
             size = (obs.intrinsics.width, obs.intrinsics.height);
         }

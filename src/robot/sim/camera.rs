@@ -1,10 +1,8 @@
 //! The Kinect-like head camera: pose, projection and the parallel ray-cast renderer.
 //!
-//! Each pixel's ray is tested analytically against the table and floor planes and against
-//! the items: where the frame's rasterised triangles say for certain which triangle it meets
-//! first, or that it meets none (`raster.rs`), against that triangle alone; elsewhere,
-//! through per-item BVHs (parry `TriMesh`), against the items whose bounding sphere it enters
-//! and whose silhouette's columns of the row contain it (`silhouette.rs`).
+//! Each pixel's ray is tested analytically against the table and floor planes and, through
+//! per-item BVHs (parry `TriMesh`), against the items whose bounding sphere it enters and
+//! whose silhouette's columns of the row contain it (`silhouette.rs`).
 //! Colour comes from the item's texture or pattern in its own frame, Lambert shaded; depth
 //! gets the Kinect v1 noise model. Rows render in parallel with rayon; every random number
 //! is a hash of (seed, frame, pixel), so frames are identical byte for byte.
@@ -17,7 +15,6 @@ use rayon::prelude::*;
 use super::material::albedo;
 use super::mesh::RenderMesh;
 use super::noise;
-use super::raster::{Coverage, Front, RowCoverage};
 use super::scene::CameraSpec;
 use super::silhouette::Spans;
 use super::truth::InstanceImage;
@@ -199,20 +196,12 @@ pub struct RenderCache {
     recast: usize,
     /// Silhouette spans of every item at its cached pose (`None` inside: not projectable).
     spans: Vec<Option<Spans>>,
-    /// The last frame's front triangles and shadow bounds (the buffers are reused).
-    coverage: Coverage,
 }
 
 impl RenderCache {
     /// How many pixels the last frame recast (all of them when nothing could be reused).
     pub fn recast(&self) -> usize {
         self.recast
-    }
-
-    /// Forgets the cached frame, so that the next one casts every pixel (the buffers stay
-    /// allocated: how a whole frame is measured apart from the memory it first needs).
-    pub fn invalidate(&mut self) {
-        self.camera = None;
     }
 }
 
@@ -272,14 +261,14 @@ pub fn render_cached(
     render_frame(world, cache, frame, true)
 }
 
-/// [`render_cached`], with the silhouette spans and the coverage (`accelerate`) or without
-/// them (every ray is cast against every item whose sphere it enters: the renderer as it
-/// was before them, for the test that they change no pixel).
+/// [`render_cached`], with the silhouette spans (`use_spans`) or without them (every item is
+/// cast wherever its sphere is: the renderer as it was before them, for the test that they
+/// change no pixel).
 fn render_frame(
     world: &SimWorld,
     cache: &mut RenderCache,
     frame: u64,
-    accelerate: bool,
+    use_spans: bool,
 ) -> (Observation, InstanceImage) {
     let cam = &world.camera;
     let k = cam.intrinsics;
@@ -300,7 +289,7 @@ fn render_frame(
         .map(|i| {
             if reusable && poses[i] == cache.poses[i] {
                 old_spans[i].take()
-            } else if accelerate {
+            } else if use_spans {
                 Spans::new(cam, &world.items[i].mesh, &poses[i])
             } else {
                 None
@@ -337,9 +326,7 @@ fn render_frame(
             .collect()
     });
     if !reusable {
-        cache.pixels.clear();
-        cache.pixels.resize(
-            w * h,
+        cache.pixels = vec![
             Traced {
                 best: f32::MAX,
                 cos_inc: 0.0,
@@ -347,18 +334,10 @@ fn render_frame(
                 rgb: [0; 3],
                 id: 0,
                 shadow: 0,
-            },
-        );
+            };
+            w * h
+        ];
     }
-    // The front triangle of every pixel that may be recast (the rows a moved item can reach).
-    let rows = match &moved {
-        None => Some(0..h),
-        Some(m) => m
-            .iter()
-            .map(|r| r.bound.rect[1] as usize..r.bound.rect[3] as usize + 1)
-            .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end)),
-    };
-
     let mut rgb = vec![[0u8; 3]; w * h];
     let mut depth = vec![f32::NAN; w * h];
     let mut ids = vec![0u16; w * h];
@@ -371,85 +350,60 @@ fn render_frame(
     let projector = axes[0] * PROJECTOR_BASELINE;
     let fx_baseline = k.fx * f64::from(PROJECTOR_BASELINE);
     let origin = cam.pose.translation;
-    match rows.filter(|_| accelerate) {
-        Some(rows) => {
-            let items: Vec<(&RenderMesh, Pose)> =
-                visible.iter().map(|v| (v.mesh, v.pose)).collect();
-            cache.coverage.build(cam, &items, rows, fx_baseline);
-        }
-        None => cache.coverage.clear(),
-    }
-    let coverage = &cache.coverage;
     let recast = rgb
         .par_chunks_mut(w)
         .zip(depth.par_chunks_mut(w))
         .zip(ids.par_chunks_mut(w))
         .zip(cache.pixels.par_chunks_mut(w))
         .enumerate()
-        .map_init(
-            RowCoverage::default,
-            |covered, (v, (((rgb_row, depth_row), id_row), traced_row))| {
-                let row: Vec<(&Visible<'_>, [i64; 2])> = visible
-                    .iter()
-                    .filter_map(|it| Some((it, it.reach.columns(v)?)))
-                    .collect();
-                // Moved items this row's camera or projector rays can reach; `None`: all.
-                let moved_here: Option<Vec<(&Reach<'_>, [i64; 2])>> = moved
-                    .as_ref()
-                    .map(|m| m.iter().filter_map(|r| Some((r, r.columns(v)?))).collect());
-                let mut candidates = Vec::with_capacity(row.len());
-                let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
-                let mut recast = 0;
-                for u in 0..w {
-                    let hash = seed ^ noise::mix((v * w + u) as u64);
-                    let dir = row_dir + axes[0] * column[u];
-                    let cached = &mut traced_row[u];
-                    let stale = moved_here.as_ref().is_none_or(|m| {
-                        let shadow_ray = (!m.is_empty() && cached.best < f32::MAX)
-                            .then(|| shadow_start(origin + dir * cached.best, origin + projector));
-                        m.iter().any(|&(r, columns)| {
-                            r.entry(columns, u as i64, origin, dir).is_some()
-                                || shadow_ray.is_some_and(|(start, d, _)| {
-                                    let at = (u as i64, cached.best);
-                                    r.on_shadow_ray(columns, at, fx_baseline, (start, d))
-                                })
-                        })
-                    });
-                    // The row's coverage, rasterised at its first pixel that needs it: one
-                    // traced afresh or whose projector shadow is not known yet.
-                    if covered.v != Some(v) && (stale || cached.shadow == 0) {
-                        coverage.fill_row(v, covered);
-                    }
-                    if stale {
-                        let front = covered.front(u);
-                        *cached =
-                            trace_pixel(cam, (&visible, &row), (u, v), dir, front, &mut candidates);
-                        recast += 1;
-                    }
-                    let best = cached.best;
-                    let on_plane = cached.id == 0;
-                    let px = sense(quantiser.as_ref(), cached, hash, || {
-                        // A hit on an item is its own nearest surface, so the bound cannot
-                        // clear it; the table's and the floor's hits are most of the image.
-                        if on_plane && covered.v == Some(v) && covered.unshadowed(u, best) {
-                            return false;
-                        }
-                        let at = (u as i64, best);
-                        in_projector_shadow(
-                            at,
-                            fx_baseline,
-                            origin + dir * best,
-                            origin + projector,
-                            &row,
-                        )
-                    });
-                    rgb_row[u] = px.0;
-                    depth_row[u] = px.1;
-                    id_row[u] = px.2;
+        .map(|(v, (((rgb_row, depth_row), id_row), traced_row))| {
+            let row: Vec<(&Visible<'_>, [i64; 2])> = visible
+                .iter()
+                .filter_map(|it| Some((it, it.reach.columns(v)?)))
+                .collect();
+            // Moved items this row's camera or projector rays can reach; `None`: all.
+            let moved_here: Option<Vec<(&Reach<'_>, [i64; 2])>> = moved
+                .as_ref()
+                .map(|m| m.iter().filter_map(|r| Some((r, r.columns(v)?))).collect());
+            let mut candidates = Vec::with_capacity(row.len());
+            let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
+            let mut recast = 0;
+            for u in 0..w {
+                let hash = seed ^ noise::mix((v * w + u) as u64);
+                let dir = row_dir + axes[0] * column[u];
+                let cached = &mut traced_row[u];
+                let stale = moved_here.as_ref().is_none_or(|m| {
+                    let shadow_ray = (!m.is_empty() && cached.best < f32::MAX)
+                        .then(|| shadow_start(origin + dir * cached.best, origin + projector));
+                    m.iter().any(|&(r, columns)| {
+                        r.entry(columns, u as i64, origin, dir).is_some()
+                            || shadow_ray.is_some_and(|(start, d, _)| {
+                                let at = (u as i64, cached.best);
+                                r.on_shadow_ray(columns, at, fx_baseline, (start, d))
+                            })
+                    })
+                });
+                if stale {
+                    *cached = trace_pixel(cam, &row, u, dir, &mut candidates);
+                    recast += 1;
                 }
-                recast
-            },
-        )
+                let best = cached.best;
+                let px = sense(quantiser.as_ref(), cached, hash, || {
+                    let at = (u as i64, best);
+                    in_projector_shadow(
+                        at,
+                        fx_baseline,
+                        origin + dir * best,
+                        origin + projector,
+                        &row,
+                    )
+                });
+                rgb_row[u] = px.0;
+                depth_row[u] = px.1;
+                id_row[u] = px.2;
+            }
+            recast
+        })
         .sum();
     cache.camera = Some(*cam);
     cache.poses = poses;
@@ -506,15 +460,12 @@ fn screen_rect(cam: &Camera, centre: Vector, radius: f32) -> [i64; 4] {
     ]
 }
 
-/// What the ray of the pixel in column `u` of row `v` (direction `dir`) hits, before the
-/// noise: `row` holds the items of `visible` the row's rays can meet, `front` what the
-/// coverage says the ray meets first.
+/// What the ray of the pixel in column `u` (direction `dir`) hits, before the noise.
 fn trace_pixel<'a>(
     cam: &Camera,
-    (visible, row): (&'a [Visible<'a>], &[(&'a Visible<'a>, [i64; 2])]),
-    (u, v): (usize, usize),
+    row: &[(&'a Visible<'a>, [i64; 2])],
+    u: usize,
     dir: Vector,
-    front: Front,
     candidates: &mut Vec<(f32, &'a Visible<'a>)>,
 ) -> Traced {
     let origin = cam.pose.translation;
@@ -533,18 +484,6 @@ fn trace_pixel<'a>(
                 plane = Some(i);
             }
         }
-    }
-    match front {
-        Front::Empty => return on_plane(best, plane, dir),
-        Front::Triangle { item, tri } => {
-            if let Some(hit) = front_hit(&visible[item], tri, (u, v), origin, dir, best) {
-                return match hit {
-                    Some((ray, t)) => on_item(&visible[item], ray, t, tri as usize, dir),
-                    None => on_plane(best, plane, dir),
-                };
-            }
-        }
-        Front::Unsure => {}
     }
     // Candidates whose bounding sphere the ray enters, nearest entry first: once a hit is
     // nearer than the next entry, the items behind cannot be seen and are never cast.
@@ -568,79 +507,17 @@ fn trace_pixel<'a>(
             hit_item = Some((it, ray, hit.subshape as usize));
         }
     }
-    match hit_item {
-        Some((it, ray, tri)) => on_item(it, ray, best, tri, dir),
-        None => on_plane(best, plane, dir),
-    }
-}
-
-/// The traced pixel of a ray that meets no item: the table or the floor (`plane`, at depth
-/// `best`), or nothing.
-fn on_plane(best: f32, plane: Option<usize>, dir: Vector) -> Traced {
-    match plane {
-        Some(i) => Traced::hit(
-            best,
-            Vector::Z.dot(-dir.normalize()).abs(),
-            PLANE_SHADED[i],
-            0,
-        ),
-        None => Traced::hit(best, 0.0, [0; 3], 0),
-    }
-}
-
-impl Traced {
-    /// A hit at depth `best` (`f32::MAX`: none) whose normal makes `cos_inc` with the ray.
-    fn hit(best: f32, cos_inc: f32, rgb: [u8; 3], id: u16) -> Traced {
-        Traced {
-            best,
-            cos_inc,
-            sigma: noise::axial_sigma(f64::from(best), f64::from(cos_inc)),
-            rgb,
-            id,
-            shadow: 0,
-        }
-    }
-}
-
-/// What the BVHs would find for a ray whose front triangle the coverage knows (`tri` of
-/// `it`), from that triangle alone: `Some(Some((ray, depth)))` the item (`ray` in its frame),
-/// `Some(None)` the plane at depth `plane` in front of it, `None` when the answer is too
-/// near a tie with the plane or the bounding sphere to be certain (then the ray is cast).
-fn front_hit(
-    it: &Visible<'_>,
-    tri: u32,
-    (u, v): (usize, usize),
-    origin: Vector,
-    dir: Vector,
-    plane: f32,
-) -> Option<Option<(Ray, f32)>> {
-    let columns = it.reach.columns(v)?;
-    let entry = it.reach.entry(columns, u as i64, origin, dir)?;
-    let ray = Ray::new(it.inverse * origin, it.inverse.rotation * dir);
-    // The same test, on the same triangle and ray, as the BVH's leaf.
-    let hit = it
-        .mesh
-        .bvh
-        .triangle(tri)
-        .cast_local_ray_and_get_normal(&ray, f32::MAX, true)?;
-    let t = hit.time_of_impact;
-    if (t - plane).abs() < DEPTH_TIE {
-        return None;
-    }
-    if t > plane {
-        // Every other item's triangles are behind this one, so behind the plane too.
-        return Some(None);
-    }
-    // The BVH walk casts the item only when the ray enters its sphere before the plane.
-    (entry < plane).then_some(Some((ray, t)))
-}
-
-/// Depth (m) within which the front triangle's hit and the plane's are too near to order
-/// without the BVH walk.
-const DEPTH_TIE: f32 = 1e-4;
-
-/// The traced pixel of a hit at depth `best` on triangle `tri` of `it` (`ray` in its frame).
-fn on_item(it: &Visible<'_>, ray: Ray, best: f32, tri: usize, dir: Vector) -> Traced {
+    let Some((it, ray, tri)) = hit_item else {
+        return match plane {
+            Some(i) => Traced::hit(
+                best,
+                Vector::Z.dot(-dir.normalize()).abs(),
+                PLANE_SHADED[i],
+                0,
+            ),
+            None => Traced::hit(best, 0.0, [0; 3], 0),
+        };
+    };
     let p = ray.origin + ray.dir * best;
     let m = it.mesh;
     let [a, b, c] = m.triangles[tri].map(|i| m.positions[i as usize]);
@@ -662,6 +539,20 @@ fn on_item(it: &Visible<'_>, ray: Ray, best: f32, tri: usize, dir: Vector) -> Tr
     )
 }
 
+impl Traced {
+    /// A hit at depth `best` (`f32::MAX`: none) whose normal makes `cos_inc` with the ray.
+    fn hit(best: f32, cos_inc: f32, rgb: [u8; 3], id: u16) -> Traced {
+        Traced {
+            best,
+            cos_inc,
+            sigma: noise::axial_sigma(f64::from(best), f64::from(cos_inc)),
+            rgb,
+            id,
+            shadow: 0,
+        }
+    }
+}
+
 /// The table's and the floor's colour as shaded: both face up, so they are the same in
 /// every pixel and are shaded once.
 static PLANE_SHADED: std::sync::LazyLock<[[u8; 3]; 2]> =
@@ -674,8 +565,9 @@ fn shade(color: [f32; 3], normal: Vector) -> [u8; 3] {
 }
 
 /// Colour, depth and instance id the sensor reports for a traced pixel: the Kinect's depth
-/// noise, quantisation and dropouts (`shadowed` is asked, and its answer kept in `traced`,
-/// only when no cheaper cause drops the depth first).
+/// noise, quantisation and dropouts (`quantiser`: the camera's; `None` when it has no
+/// noise). `shadowed` is asked, and its answer kept in `traced`, only when no cheaper cause
+/// drops the depth first.
 fn sense(
     quantiser: Option<&noise::Quantiser>,
     traced: &mut Traced,
@@ -826,7 +718,7 @@ mod tests {
     }
 
     #[test]
-    fn the_silhouette_spans_and_the_coverage_change_no_pixel() {
+    fn silhouette_spans_change_no_pixel() {
         use crate::robot::sim::{Scene, SimRobot};
         use crate::robot::{PushCommand, Robot};
         use nalgebra::{Point2, Vector2};
@@ -860,98 +752,6 @@ mod tests {
                     })
                     .unwrap();
             }
-        }
-    }
-
-    /// The coverage's certain answers, checked pixel by pixel against the rays cast without
-    /// it, and how many pixels it answers (else it would save nothing).
-    #[test]
-    fn the_coverage_answers_most_pixels_and_only_as_the_cast_rays_do() {
-        use crate::robot::sim::Scene;
-
-        for name in ["demo", "train_heap_1", "val_heap_1"] {
-            let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-            let (world, _) = super::super::pile::build(&Scene::load(&path).unwrap()).unwrap();
-            let cam = &world.camera;
-            let k = cam.intrinsics;
-            let (w, h) = (k.width as usize, k.height as usize);
-            let visible: Vec<Visible<'_>> = world
-                .items
-                .iter()
-                .map(|it| {
-                    let pose = *world.physics.bodies[it.body].position();
-                    Visible {
-                        id: it.id.0 + 1,
-                        pose,
-                        inverse: pose.inverse(),
-                        mesh: &it.mesh,
-                        look: &it.look,
-                        reach: Reach::new(cam, &it.mesh, &pose, None),
-                    }
-                })
-                .filter(|v| v.reach.bound.on_screen())
-                .collect();
-            let fx_baseline = k.fx * f64::from(PROJECTOR_BASELINE);
-            let items: Vec<(&RenderMesh, Pose)> =
-                visible.iter().map(|v| (v.mesh, v.pose)).collect();
-            let mut coverage = Coverage::default();
-            coverage.build(cam, &items, 0..h, fx_baseline);
-            let mut covered = RowCoverage::default();
-            let axes = [Vector::X, Vector::Y, Vector::Z].map(|a| cam.pose.rotation * a);
-            let origin = cam.pose.translation;
-            let projector = origin + axes[0] * PROJECTOR_BASELINE;
-            let (mut fronts, mut empty, mut unsure, mut free, mut planes) = (0, 0, 0, 0, 0);
-            let mut candidates = Vec::new();
-            for v in 0..h {
-                let row: Vec<(&Visible<'_>, [i64; 2])> = visible
-                    .iter()
-                    .filter_map(|it| Some((it, it.reach.columns(v)?)))
-                    .collect();
-                let row_dir = axes[2] + axes[1] * ((v as f64 - k.cy) / k.fy) as f32;
-                coverage.fill_row(v, &mut covered);
-                for u in 0..w {
-                    let dir = row_dir + axes[0] * ((u as f64 - k.cx) / k.fx) as f32;
-                    let front = covered.front(u);
-                    let cast = trace_pixel(
-                        cam,
-                        (&visible, &row),
-                        (u, v),
-                        dir,
-                        Front::Unsure,
-                        &mut candidates,
-                    );
-                    let known =
-                        trace_pixel(cam, (&visible, &row), (u, v), dir, front, &mut candidates);
-                    assert_eq!(
-                        (cast.best.to_bits(), cast.id, cast.rgb),
-                        (known.best.to_bits(), known.id, known.rgb),
-                        "{name}: pixel ({u}, {v}), {front:?}"
-                    );
-                    match front {
-                        Front::Empty => empty += 1,
-                        Front::Triangle { .. } => fronts += 1,
-                        Front::Unsure => unsure += 1,
-                    }
-                    if cast.id == 0 && cast.best < f32::MAX {
-                        planes += 1;
-                        if covered.unshadowed(u, cast.best) {
-                            free += 1;
-                            let at = (u as i64, cast.best);
-                            let hit = origin + dir * cast.best;
-                            assert!(
-                                !in_projector_shadow(at, fx_baseline, hit, projector, &row),
-                                "{name}: pixel ({u}, {v}) is in shadow"
-                            );
-                        }
-                    }
-                }
-            }
-            assert!(
-                fronts > 3000 && empty > w * h / 2,
-                "{name}: {fronts} {empty}"
-            );
-            assert!(unsure * 20 < fronts, "{name}: {unsure} unsure of {fronts}");
-            assert!(free * 10 > planes * 9, "{name}: {free} free of {planes}");
         }
     }
 

@@ -50,7 +50,6 @@ pub mod material;
 pub mod mesh;
 pub mod noise;
 pub mod pile;
-mod raster;
 mod render_cmd;
 mod robot;
 pub mod scene;
