@@ -64,11 +64,18 @@ pub fn axial_sigma(z: f64, cos_incidence: f64) -> f64 {
 }
 
 /// Disparity quantisation of a structured-light sensor with 7.5 cm baseline and 1/8-pixel
-/// disparity steps: the depth step grows with z squared (about 2 mm at 0.8 m).
+/// disparity steps: the depth step grows with z squared (about 2 mm at 0.8 m). The
+/// renderer uses [`Quantiser`], which gives the same bits; this is its definition.
 pub fn quantise(z: f64, fx: f64) -> f64 {
-    let k = fx * 0.075 * 8.0;
+    let k = disparity_scale(fx);
     let d = round(k / z);
     if d <= 0.0 { f64::NAN } else { k / d }
+}
+
+/// Depth (m) times disparity (in 1/8 pixels) for focal length `fx` (px): the baseline
+/// (7.5 cm) times `fx` times the 8 steps of a pixel.
+fn disparity_scale(fx: f64) -> f64 {
+    fx * 0.075 * 8.0
 }
 
 /// [`quantise`] for one focal length, with the depths of the first [`Quantiser::STEPS`]
@@ -87,7 +94,7 @@ impl Quantiser {
 
     /// The quantiser of a camera with focal length `fx` (px).
     pub fn new(fx: f64) -> Quantiser {
-        let k = fx * 0.075 * 8.0;
+        let k = disparity_scale(fx);
         Quantiser {
             k,
             depths: (0..Self::STEPS).map(|d| k / d as f64).collect(),
@@ -164,15 +171,8 @@ mod tests {
     fn the_quantiser_is_quantise_bit_for_bit() {
         for fx in [525.0, 262.5, 131.25, 600.3] {
             let q = Quantiser::new(fx);
-            for i in 0..100_000u64 {
-                let z = unit(mix(i)) * 6.0 - 0.5;
-                assert_eq!(
-                    q.quantise(z).to_bits(),
-                    quantise(z, fx).to_bits(),
-                    "{fx} {z}"
-                );
-            }
-            for z in [
+            let random = (0..100_000u64).map(|i| unit(mix(i)) * 6.0 - 0.5);
+            let special = [
                 0.0,
                 -0.0,
                 1e-9,
@@ -182,7 +182,8 @@ mod tests {
                 0.15,
                 0.16,
                 100.0,
-            ] {
+            ];
+            for z in random.chain(special) {
                 assert_eq!(
                     q.quantise(z).to_bits(),
                     quantise(z, fx).to_bits(),
