@@ -309,9 +309,43 @@ fn split_then_confirm_pushes_along_the_joint_of_a_unit_that_looks_like_two() {
         other => panic!("a push, got {other:?}"),
     };
     assert_eq!(push.direction, pile::eval::Direction::Joint);
+    // A push that splits goes 5-6 cm.
+    assert_eq!((push.min_length, push.max_length), (0.05, 0.06));
     let d = decide(pile::strategies::SPLIT_OR_TEST, "split_or_test", &ctx);
     match act(d).3 {
         pile::eval::Action::Push(p) => assert_eq!(p.direction, pile::eval::Direction::Joint),
         other => panic!("a push, got {other:?}"),
     }
+}
+
+#[test]
+fn split_then_confirm_grasps_a_convex_unit_of_one_height_on_its_shape_once() {
+    // A fresh unit that looks like one item is grasped without a push...
+    let fresh = ContextSnapshot {
+        units: vec![unit(1, 30.0, 0, 1.0)],
+        ..ContextSnapshot::default()
+    };
+    let grasp = |ctx: &ContextSnapshot| {
+        let d = decide(
+            pile::strategies::SPLIT_THEN_CONFIRM,
+            "split_then_confirm",
+            ctx,
+        );
+        matches!(act(d).3, Action::Grasp(_))
+    };
+    assert!(grasp(&fresh));
+    // ...but not after a grasp of it failed (it stays the target), nor once it has been
+    // dropped: then it is pushed first.
+    let mut grasped = fresh.clone();
+    grasped.units[0].grasps = 1;
+    grasped.last_target = Some(1);
+    grasped.last = last("grasp", "matched");
+    assert!(!grasp(&grasped));
+    let mut dropped = fresh.clone();
+    dropped.units[0].drops = 1;
+    assert!(!grasp(&dropped));
+    // A unit with a neck is never grasped on its shape.
+    let mut necked = fresh;
+    necked.units[0].neck = Some(0.4);
+    assert!(!grasp(&necked));
 }
