@@ -323,3 +323,39 @@ fn compare_a_pushed_unit_through_toml_frames() {
     assert_eq!(json["motion_class"], "large");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Stopping the losing candidates' dense matches early (the loop's setting) changes no
+/// evidence: the same best candidate with the same fraction and as many candidates, on the
+/// shape module's hundred candidates (many of them stopped) and on the sparse module's few.
+#[test]
+fn stopping_losing_matches_early_keeps_the_evidence() {
+    let plain = Item {
+        texture: None,
+        ..Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 0)
+    };
+    let textured = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
+    for (item, module) in [(plain, Module::Shape), (textured, Module::Sparse)] {
+        let before = [item, other()];
+        let after = [item.pushed(0.02, 0.015, 0.05), other()];
+        let full = EvaluateParams {
+            module,
+            ..EvaluateParams::default()
+        };
+        let quick = EvaluateParams {
+            stop_losers: true,
+            ..full.clone()
+        };
+        let f = push_with(&before, &after, (0.0, 0.2), &full);
+        let q = push_with(&before, &after, (0.0, 0.2), &quick);
+        let best = |e: &Evidence| e.best().map(|b| (b.transform, b.match_fraction, b.source));
+        assert!(best(&f).is_some());
+        assert_eq!(best(&f), best(&q), "{module:?}");
+        assert_eq!(f.topology, q.topology);
+        assert_eq!(f.candidates.len(), q.candidates.len());
+        assert!(f.candidates.iter().all(|c| !c.stopped));
+        if module == Module::Shape {
+            let stopped = q.candidates.iter().filter(|c| c.stopped).count();
+            assert!(stopped > q.candidates.len() / 2, "{stopped} stopped");
+        }
+    }
+}

@@ -25,6 +25,8 @@ pub fn evaluate_params(interp: &Interpreter, seed: u64) -> EvaluateParams {
     }
     params.rigid.seed = seed;
     params.shape.seed = seed;
+    // Only the best candidate's match is evidence: the others may stop early.
+    params.stop_losers = true;
     params
 }
 

@@ -232,10 +232,12 @@ impl<'a> PreparedAfter<'a> {
             return false;
         };
         let centre = win.centre.1.clamp(y0, y1);
+        let bound = RowBound::new(q, win.r2, &self.view.observation.intrinsics);
         let row_has = |y: i64| {
-            self.row(y, win.columns).iter().any(|pt| {
-                pt.distance2(q) <= win.r2 && color_distance2(color, &pt.rgb, shading) <= c2
-            })
+            !bound.beyond(y, win.r2)
+                && self.row(y, win.columns).iter().any(|pt| {
+                    pt.distance2(q) <= win.r2 && color_distance2(color, &pt.rgb, shading) <= c2
+                })
         };
         (0..=(centre - y0).max(y1 - centre)).any(|d| {
             (centre + d <= y1 && row_has(centre + d))
@@ -254,17 +256,70 @@ impl<'a> PreparedAfter<'a> {
         shading: Option<f32>,
     ) -> Option<Point3<f32>> {
         let (y0, y1) = self.clip_rows(win.rows)?;
-        let mut best: Option<(f32, [f32; 3])> = None;
-        for pt in (y0..=y1).flat_map(|y| self.row(y, win.columns)) {
-            let d2 = pt.distance2(q);
-            if d2 <= win.r2
-                && best.is_none_or(|(b, _)| d2 < b)
-                && color_distance2(color, &pt.rgb, shading) <= c2
-            {
-                best = Some((d2, pt.p));
+        // The nearest by distance, the first in row-major order among equals (as a scan of
+        // the window in that order finds it). Rows are taken from the point's own outwards,
+        // and a row none of whose points can come as near as the best so far is skipped.
+        let mut best: Option<(f32, (i64, i64), [f32; 3])> = None;
+        let centre = win.centre.1.clamp(y0, y1);
+        let rows = (0..=(centre - y0).max(y1 - centre)).flat_map(|d| {
+            let below = (d > 0 && centre - d >= y0).then(|| centre - d);
+            let above = (centre + d <= y1).then_some(centre + d);
+            above.into_iter().chain(below)
+        });
+        let bound = RowBound::new(q, win.r2, &self.view.observation.intrinsics);
+        for y in rows {
+            if best.is_some_and(|(b, _, _)| bound.beyond(y, b)) {
+                continue;
+            }
+            let first = win
+                .columns
+                .0
+                .max(self.rows[(y - self.first_row) as usize].lo);
+            for (x, pt) in (first..).zip(self.row(y, win.columns)) {
+                let d2 = pt.distance2(q);
+                if d2 <= win.r2
+                    && best.is_none_or(|(b, at, _)| d2 < b || (d2 == b && (y, x) < at))
+                    && color_distance2(color, &pt.rgb, shading) <= c2
+                {
+                    best = Some((d2, (y, x), pt.p));
+                }
             }
         }
-        best.map(|(_, [x, y, z])| Point3::new(x, y, z))
+        best.map(|(_, _, [x, y, z])| Point3::new(x, y, z))
+    }
+}
+
+/// A lower bound of the squared distance from a point to the prepared points of an image
+/// row that could match it: such a point lies within the match radius in depth, so its
+/// camera-frame `y` lies between the row's `y` at the nearest and at the farthest such
+/// depth.
+struct RowBound {
+    q: Point3<f32>,
+    z: (f32, f32),
+    cy: f32,
+    fy: f32,
+}
+
+impl RowBound {
+    fn new(q: &Point3<f32>, r2: f32, k: &Intrinsics) -> RowBound {
+        let r = r2.max(0.0).sqrt();
+        RowBound {
+            q: *q,
+            z: ((q.z - r).max(0.0), q.z + r),
+            cy: k.cy as f32,
+            fy: k.fy as f32,
+        }
+    }
+
+    /// Whether every matching point of row `y` is farther than `d2` (squared) from the
+    /// point: with a margin of a thousandth, so that rounding never skips a row that holds
+    /// an equal (which the row-major order may prefer).
+    fn beyond(&self, y: i64, d2: f32) -> bool {
+        let scale = (y as f32 - self.cy) / self.fy;
+        let (a, b) = (scale * self.z.0, scale * self.z.1);
+        let (lo, hi) = (a.min(b), a.max(b));
+        let gap = (lo - self.q.y).max(self.q.y - hi).max(0.0);
+        gap * gap > d2 * 1.001 + 1e-12
     }
 }
 
@@ -338,6 +393,41 @@ pub fn dense_match(
     prepared: &PreparedAfter<'_>,
     params: &DenseParams,
 ) -> DenseMatch {
+    dense_match_beating(
+        before,
+        normals,
+        transform,
+        prepared,
+        params,
+        f64::NEG_INFINITY,
+    )
+    .expect("every match beats minus infinity")
+}
+
+/// How many points [`dense_match_beating`] takes between two looks at its bound: a look
+/// costs a division, a point's search about fifty distance tests.
+const BOUND_EVERY: usize = 32;
+
+/// [`dense_match`], or `None` as soon as its fraction cannot exceed `beat`: the match stops
+/// when even every point left matching would leave the fraction at or below it. A caller
+/// that keeps the earlier of equal candidates (as the evaluation does) picks the same best
+/// candidate as with every match measured in full, at a fraction of the cost for the
+/// candidates that lose by much.
+///
+/// The bound: with `m` matched and `h` hidden of the points so far and `r` left, the
+/// fraction is at most `(m + r) / max(n - h, floor, 1)` (`n - h` replaced by `n` without
+/// the visibility test): a point left that is hidden instead of matched lowers the
+/// numerator by one and the denominator by at most one, which never raises a fraction of
+/// at most 1. Rounding keeps the order: the final fraction is rounded from a value at most
+/// the bound's, so it is at most the rounded bound.
+pub fn dense_match_beating(
+    before: &Cloud,
+    normals: Option<&[Vector3<f32>]>,
+    transform: &Isometry3<f64>,
+    prepared: &PreparedAfter<'_>,
+    params: &DenseParams,
+    beat: f64,
+) -> Option<DenseMatch> {
     let n = before.len();
     let mut out = DenseMatch {
         points: n,
@@ -347,10 +437,11 @@ pub fn dense_match(
         plain_fraction: 0.0,
     };
     if n == 0 {
-        return out;
+        return (out.fraction > beat).then_some(out);
     }
     let after = prepared.view();
     let vis = &params.visibility;
+    let floor = (vis.min_visible.clamp(0.0, 1.0) * n as f64).ceil() as usize;
     let obs = after.observation;
     let k = obs.intrinsics;
     let (w, h) = (k.width as i64, k.height as i64);
@@ -358,6 +449,14 @@ pub fn dense_match(
     let c2 = params.color_tolerance * params.color_tolerance;
     let (mut matched, mut hidden) = (0usize, 0usize);
     for (j, (p, color)) in before.points.iter().zip(&before.colors).enumerate() {
+        if j % BOUND_EVERY == 0 && j > 0 {
+            let left = n - j;
+            let seen = if vis.enabled { n - hidden } else { n };
+            let most = (matched + left) as f64 / seen.max(floor).max(1) as f64;
+            if most <= beat {
+                return None;
+            }
+        }
         let q: Point3<f32> = to_camera * p;
         if q.z <= 0.0 {
             hidden += 1;
@@ -385,10 +484,9 @@ pub fn dense_match(
     }
     out.matched = matched;
     out.visible = if vis.enabled { n - hidden } else { n };
-    let floor = (vis.min_visible.clamp(0.0, 1.0) * n as f64).ceil() as usize;
     out.fraction = matched as f64 / out.visible.max(floor).max(1) as f64;
     out.plain_fraction = matched as f64 / n as f64;
-    out
+    (out.fraction > beat).then_some(out)
 }
 
 /// Squared RGB distance from `a` to `b`; with `shading`, from `a` scaled by the factor in
@@ -471,9 +569,9 @@ mod prepared_tests {
         matched
     }
 
-    #[test]
-    fn the_prepared_view_matches_exactly_the_points_the_window_scan_does() {
-        // A bumpy, two-coloured surface with holes and a ragged mask, 80 x 60 pixels.
+    /// A bumpy, two-coloured surface with holes and a ragged mask, 80 x 60 pixels: the
+    /// after view, every third masked pixel as the before cloud, and the mask.
+    fn surface(rng: &mut ChaCha8Rng) -> (Observation, Cloud, Vec<bool>) {
         let k = Intrinsics {
             width: 80,
             height: 60,
@@ -482,7 +580,6 @@ mod prepared_tests {
             cx: 39.5,
             cy: 29.5,
         };
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = 80 * 60;
         let mut obs = Observation::blank(k);
         let mut before = Cloud::default();
@@ -506,6 +603,39 @@ mod prepared_tests {
                 before.push(p, obs.rgb[i], i as u32);
             }
         }
+        (obs, before, mask)
+    }
+
+    /// The after view of `obs` inside `mask`, in the camera frame.
+    fn masked<'a>(obs: &'a Observation, mask: &'a [bool]) -> AfterView<'a> {
+        AfterView {
+            observation: obs,
+            eval_from_camera: Isometry3::identity(),
+            mask: Some(mask),
+            occluders: None,
+        }
+    }
+
+    /// A random motion of up to 5 cm and about half a radian.
+    fn motion(rng: &mut ChaCha8Rng) -> Isometry3<f64> {
+        Isometry3::new(
+            Vector3::new(
+                rng.random_range(-0.05..0.05),
+                rng.random_range(-0.05..0.05),
+                rng.random_range(-0.02..0.02),
+            ),
+            Vector3::new(
+                0.0,
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.5..0.5),
+            ),
+        )
+    }
+
+    #[test]
+    fn the_prepared_view_matches_exactly_the_points_the_window_scan_does() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (obs, before, mask) = surface(&mut rng);
         let params = DenseParams {
             radius: 0.012,
             ..DenseParams::default()
@@ -520,18 +650,7 @@ mod prepared_tests {
             let prepared = PreparedAfter::new(view);
             let mut seen = [0usize; 2];
             for _ in 0..40 {
-                let t = Isometry3::new(
-                    Vector3::new(
-                        rng.random_range(-0.05..0.05),
-                        rng.random_range(-0.05..0.05),
-                        rng.random_range(-0.02..0.02),
-                    ),
-                    Vector3::new(
-                        0.0,
-                        rng.random_range(-0.2..0.2),
-                        rng.random_range(-0.5..0.5),
-                    ),
-                );
+                let t = motion(&mut rng);
                 let m = dense_match(&before, None, &t, &prepared, &params);
                 assert_eq!(m.matched, window_scan(&before, &t, &view, &params));
                 seen[usize::from(m.matched * 2 > m.points)] += 1;
@@ -539,5 +658,92 @@ mod prepared_tests {
             // Both good and poor transforms were compared.
             assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
         }
+    }
+
+    /// The search `nearest` replaced: every point of the window in row-major order, the
+    /// first of the nearest kept.
+    fn nearest_by_scan(
+        after: &PreparedAfter<'_>,
+        win: &Window,
+        q: &Point3<f32>,
+        color: &[u8; 3],
+        c2: f32,
+    ) -> Option<Point3<f32>> {
+        let (y0, y1) = after.clip_rows(win.rows)?;
+        let mut best: Option<(f32, [f32; 3])> = None;
+        for pt in (y0..=y1).flat_map(|y| after.row(y, win.columns)) {
+            let d2 = pt.distance2(q);
+            if d2 <= win.r2
+                && best.is_none_or(|(b, _)| d2 < b)
+                && color_distance2(color, &pt.rgb, None) <= c2
+            {
+                best = Some((d2, pt.p));
+            }
+        }
+        best.map(|(_, [x, y, z])| Point3::new(x, y, z))
+    }
+
+    /// The nearest matching point is the one the whole window's scan finds, bit for bit,
+    /// for every point of good and poor motions (rows skipped by their bound included).
+    #[test]
+    fn the_nearest_point_is_the_one_a_scan_of_the_whole_window_finds() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (obs, before, mask) = surface(&mut rng);
+        let prepared = PreparedAfter::new(masked(&obs, &mask));
+        let params = DenseParams {
+            radius: 0.012,
+            shading: None,
+            ..DenseParams::default()
+        };
+        let c2 = params.color_tolerance * params.color_tolerance;
+        let (mut found, mut none) = (0, 0);
+        for _ in 0..20 {
+            let t = motion(&mut rng).cast::<f32>();
+            for (p, color) in before.points.iter().zip(&before.colors) {
+                let q = t * p;
+                let win = Window::around(&q, &obs.intrinsics, &params);
+                let near = prepared.nearest(&win, &q, color, c2, None);
+                assert_eq!(near, nearest_by_scan(&prepared, &win, &q, color, c2));
+                if near.is_some() {
+                    found += 1;
+                } else {
+                    none += 1;
+                }
+            }
+        }
+        assert!(found > 100 && none > 100, "{found} found, {none} without");
+    }
+
+    /// The match that stops once it cannot beat a fraction gives up exactly when the full
+    /// match would not exceed it, and otherwise the full match itself: with and without the
+    /// visibility test and its floor, for fractions just below, at and above each match's.
+    #[test]
+    fn a_match_stopped_at_its_bound_is_none_exactly_when_it_cannot_beat() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (obs, before, mask) = surface(&mut rng);
+        let prepared = PreparedAfter::new(masked(&obs, &mask));
+        let mut stopped = 0;
+        for (enabled, min_visible) in [(true, 0.0), (true, 0.6), (false, 0.0)] {
+            let params = DenseParams {
+                radius: 0.012,
+                visibility: VisibilityParams {
+                    enabled,
+                    min_visible,
+                    ..VisibilityParams::default()
+                },
+                ..DenseParams::default()
+            };
+            for _ in 0..30 {
+                let t = motion(&mut rng);
+                let full = dense_match(&before, None, &t, &prepared, &params);
+                let f = full.fraction;
+                for beat in [f - 0.2, f - 1e-9, f, f + 1e-9, f + 0.2, rng.random::<f64>()] {
+                    let m = dense_match_beating(&before, None, &t, &prepared, &params, beat);
+                    assert_eq!(m, (f > beat).then_some(full), "fraction {f}, beat {beat}");
+                    stopped += usize::from(m.is_none());
+                }
+            }
+        }
+        assert!(stopped > 0);
     }
 }

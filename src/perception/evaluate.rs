@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3};
 use crate::observation::Observation;
 
 use super::cloud::{Cloud, check_observation};
-use super::dense::{AfterView, DenseParams, PreparedAfter, dense_match, subsample};
+use super::dense::{AfterView, DenseParams, PreparedAfter, dense_match_beating, subsample};
 use super::error::PerceptionError;
 use super::features::{FeatureParams, track};
 use super::matching::{MatchParams, Topology, match_target};
@@ -99,6 +99,11 @@ pub struct EvaluateParams {
     pub refine: usize,
     /// When a target that is one resting ball before and after is matched by shape alone.
     pub round: RoundParams,
+    /// Stop a candidate's dense match as soon as it cannot beat the best one before it
+    /// (`Candidate::stopped`): the same best candidate and evidence for less work. Off by
+    /// default, so that `pile compare` reports every candidate's own fraction; the loop
+    /// turns it on.
+    pub stop_losers: bool,
 }
 
 impl Default for EvaluateParams {
@@ -114,6 +119,7 @@ impl Default for EvaluateParams {
             shape_fallback: ShapeFallback::default(),
             refine: 3,
             round: RoundParams::default(),
+            stop_losers: false,
         }
     }
 }
@@ -134,6 +140,10 @@ pub struct Candidate {
     pub visible: usize,
     /// Which module proposed it.
     pub source: Source,
+    /// Its match stopped early, as soon as it could not beat the best candidate before it
+    /// ([`EvaluateParams::stop_losers`]): it is never the best, and its fractions are that
+    /// best's (an upper bound of its own), its `visible` 0.
+    pub stopped: bool,
 }
 
 /// The evidence of one action on its target.
@@ -354,20 +364,39 @@ pub fn evaluate(
     let run = |ev: &mut Evidence, transforms: Vec<(Isometry3<f64>, usize, Source)>| {
         for (transform, inliers, source) in transforms {
             let prepared = prepared.get_or_init(|| PreparedAfter::new(view));
-            let m = dense_match(
+            // A candidate that cannot beat the best before it stops early (the earlier of
+            // equals is kept, so the best is the same as with every match in full).
+            let beat = match (params.stop_losers, best_of(&ev.candidates)) {
+                (true, Some(b)) => ev.candidates[b].match_fraction,
+                _ => f64::NEG_INFINITY,
+            };
+            let m = dense_match_beating(
                 &sample,
                 normals.as_deref(),
                 &transform,
                 prepared,
                 dense_params,
+                beat,
             );
-            ev.candidates.push(Candidate {
-                transform,
-                inliers,
-                match_fraction: m.fraction,
-                plain_fraction: m.plain_fraction,
-                visible: m.visible,
-                source,
+            ev.candidates.push(match m {
+                Some(m) => Candidate {
+                    transform,
+                    inliers,
+                    match_fraction: m.fraction,
+                    plain_fraction: m.plain_fraction,
+                    visible: m.visible,
+                    source,
+                    stopped: false,
+                },
+                None => Candidate {
+                    transform,
+                    inliers,
+                    match_fraction: beat,
+                    plain_fraction: beat,
+                    visible: 0,
+                    source,
+                    stopped: true,
+                },
             });
         }
         ev.best = best_of(&ev.candidates);
@@ -417,12 +446,14 @@ pub fn evaluate(
 /// Index of the candidate with the highest match fraction; ties go to the earlier (better
 /// supported, or sparse before shape) candidate.
 fn best_of(candidates: &[Candidate]) -> Option<usize> {
-    (0..candidates.len()).max_by(|&a, &b| {
-        candidates[a]
-            .match_fraction
-            .total_cmp(&candidates[b].match_fraction)
-            .then(b.cmp(&a))
-    })
+    (0..candidates.len())
+        .filter(|&c| !candidates[c].stopped)
+        .max_by(|&a, &b| {
+            candidates[a]
+                .match_fraction
+                .total_cmp(&candidates[b].match_fraction)
+                .then(b.cmp(&a))
+        })
 }
 
 /// Mean pixel displacement of `points` (evaluation frame) between where the before camera

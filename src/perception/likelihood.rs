@@ -503,6 +503,7 @@ mod tests {
             plain_fraction: 0.86,
             visible: 100,
             source: crate::perception::Source::Sparse,
+            stopped: false,
         });
         ev.best = Some(0);
         ev.resolution = Some([320, 240]);
