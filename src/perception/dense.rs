@@ -207,14 +207,19 @@ impl<'a> PreparedAfter<'a> {
     }
 
     /// The prepared points of row `y` (inside the prepared band) in columns `x0..=x1`.
-    fn row(&self, y: i64, (x0, x1): (i64, i64)) -> &[AfterPoint] {
+    fn row(&self, y: i64, columns: (i64, i64)) -> &[AfterPoint] {
+        self.row_from(y, columns).1
+    }
+
+    /// [`row`](Self::row) with the column of its first point.
+    fn row_from(&self, y: i64, (x0, x1): (i64, i64)) -> (i64, &[AfterPoint]) {
         let span = self.rows[(y - self.first_row) as usize];
         let (a, b) = (x0.max(span.lo), x1.min(span.hi));
         if a > b {
-            return &[];
+            return (a, &[]);
         }
         let base = span.start as i64 - span.lo;
-        &self.points[(base + a) as usize..=(base + b) as usize]
+        (a, &self.points[(base + a) as usize..=(base + b) as usize])
     }
 
     /// Whether a usable pixel of `win` holds a point within the window's radius of `q`
@@ -233,15 +238,11 @@ impl<'a> PreparedAfter<'a> {
         };
         let centre = win.centre.1.clamp(y0, y1);
         let bound = RowBound::new(q, win.r2, &self.view.observation.intrinsics);
-        let row_has = |y: i64| {
+        outwards(centre, (y0, y1)).any(|y| {
             !bound.beyond(y, win.r2)
                 && self.row(y, win.columns).iter().any(|pt| {
                     pt.distance2(q) <= win.r2 && color_distance2(color, &pt.rgb, shading) <= c2
                 })
-        };
-        (0..=(centre - y0).max(y1 - centre)).any(|d| {
-            (centre + d <= y1 && row_has(centre + d))
-                || (d > 0 && centre - d >= y0 && row_has(centre - d))
         })
     }
 
@@ -261,21 +262,13 @@ impl<'a> PreparedAfter<'a> {
         // and a row none of whose points can come as near as the best so far is skipped.
         let mut best: Option<(f32, (i64, i64), [f32; 3])> = None;
         let centre = win.centre.1.clamp(y0, y1);
-        let rows = (0..=(centre - y0).max(y1 - centre)).flat_map(|d| {
-            let below = (d > 0 && centre - d >= y0).then(|| centre - d);
-            let above = (centre + d <= y1).then_some(centre + d);
-            above.into_iter().chain(below)
-        });
         let bound = RowBound::new(q, win.r2, &self.view.observation.intrinsics);
-        for y in rows {
+        for y in outwards(centre, (y0, y1)) {
             if best.is_some_and(|(b, _, _)| bound.beyond(y, b)) {
                 continue;
             }
-            let first = win
-                .columns
-                .0
-                .max(self.rows[(y - self.first_row) as usize].lo);
-            for (x, pt) in (first..).zip(self.row(y, win.columns)) {
+            let (first, row) = self.row_from(y, win.columns);
+            for (x, pt) in (first..).zip(row) {
                 let d2 = pt.distance2(q);
                 if d2 <= win.r2
                     && best.is_none_or(|(b, at, _)| d2 < b || (d2 == b && (y, x) < at))
@@ -287,6 +280,16 @@ impl<'a> PreparedAfter<'a> {
         }
         best.map(|(_, _, [x, y, z])| Point3::new(x, y, z))
     }
+}
+
+/// Rows `y0..=y1` from `centre` outwards: `centre`, then `centre + 1` and `centre - 1`,
+/// then `centre + 2` and `centre - 2`, and so on.
+fn outwards(centre: i64, (y0, y1): (i64, i64)) -> impl Iterator<Item = i64> {
+    (0..=(centre - y0).max(y1 - centre)).flat_map(move |d| {
+        let above = (centre + d <= y1).then_some(centre + d);
+        let below = (d > 0 && centre - d >= y0).then(|| centre - d);
+        above.into_iter().chain(below)
+    })
 }
 
 /// A lower bound of the squared distance from a point to the prepared points of an image

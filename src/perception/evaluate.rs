@@ -366,8 +366,8 @@ pub fn evaluate(
             let prepared = prepared.get_or_init(|| PreparedAfter::new(view));
             // A candidate that cannot beat the best before it stops early (the earlier of
             // equals is kept, so the best is the same as with every match in full).
-            let beat = match (params.stop_losers, best_of(&ev.candidates)) {
-                (true, Some(b)) => ev.candidates[b].match_fraction,
+            let beat = match (params.stop_losers, ev.best()) {
+                (true, Some(b)) => b.match_fraction,
                 _ => f64::NEG_INFINITY,
             };
             let m = dense_match_beating(
@@ -378,6 +378,15 @@ pub fn evaluate(
                 dense_params,
                 beat,
             );
+            // The best is the candidate with the highest match fraction; among equals the
+            // earlier (better supported, or sparse before shape).
+            if let Some(m) = &m
+                && ev
+                    .best()
+                    .is_none_or(|b| m.fraction.total_cmp(&b.match_fraction).is_gt())
+            {
+                ev.best = Some(ev.candidates.len());
+            }
             ev.candidates.push(match m {
                 Some(m) => Candidate {
                     transform,
@@ -399,7 +408,6 @@ pub fn evaluate(
                 },
             });
         }
-        ev.best = best_of(&ev.candidates);
     };
     run(&mut ev, transforms);
     // An unmoved target is no evidence whatever the motion (see `LikelihoodModel::assess`):
@@ -441,19 +449,6 @@ pub fn evaluate(
         )
     });
     Ok(ev)
-}
-
-/// Index of the candidate with the highest match fraction; ties go to the earlier (better
-/// supported, or sparse before shape) candidate.
-fn best_of(candidates: &[Candidate]) -> Option<usize> {
-    (0..candidates.len())
-        .filter(|&c| !candidates[c].stopped)
-        .max_by(|&a, &b| {
-            candidates[a]
-                .match_fraction
-                .total_cmp(&candidates[b].match_fraction)
-                .then(b.cmp(&a))
-        })
 }
 
 /// Mean pixel displacement of `points` (evaluation frame) between where the before camera
