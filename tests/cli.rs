@@ -334,13 +334,13 @@ fn bench_json_reports_every_stage_with_figures() {
         "--repeats",
         "1",
         "--cycles",
-        "4",
+        "5",
         "--downscale",
         "4",
         "--scene",
         "scenes/demo.toml",
-        // Pushes, then a grasp: every stage runs in four cycles (the heap is too wide to
-        // grasp, two pushes split it, and the unit split off is pushed once and grasped).
+        // Pushes, then a grasp: every stage runs in five cycles (the heap is too wide to
+        // grasp, pushes split it, and a unit split off is pushed and grasped).
         "--set",
         "min_pushes=1",
         "--set",
@@ -374,7 +374,7 @@ fn bench_json_reports_every_stage_with_figures() {
             "{f:?}"
         );
     }
-    // Four cycles; one observation more than cycles (the first one).
+    // Five cycles; one observation more than cycles (the first one).
     let samples = |name: &str| {
         scene
             .figures
@@ -383,9 +383,9 @@ fn bench_json_reports_every_stage_with_figures() {
             .unwrap()
             .samples
     };
-    assert_eq!(samples("cycle"), 4);
-    assert_eq!(samples("observe"), 5);
-    assert_eq!(samples("push") + samples("grasp"), 4);
+    assert_eq!(samples("cycle"), 5);
+    assert_eq!(samples("observe"), 6);
+    assert_eq!(samples("push") + samples("grasp"), 5);
     assert_eq!(scene.episodes.len(), 1);
     assert_eq!(scene.episodes[0].end, "cycle_limit");
     match pile::perception::real_data_dir() {

@@ -9,8 +9,8 @@ mod common;
 use common::{Item, render, with_noise};
 use pile::observation::Observation;
 use pile::perception::{
-    EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams, ShapeFallback,
-    Target, Topology, UnitId, View, evaluate, segment,
+    Candidate, EvaluateParams, Evidence, LikelihoodModel, Module, SceneState, SegmentParams,
+    ShapeFallback, Target, Topology, UnitId, View, evaluate, segment,
 };
 
 fn scene(obs: &Observation) -> SceneState {
@@ -60,6 +60,14 @@ fn push_with(before: &[Item], after: &[Item], at: (f64, f64), params: &EvaluateP
         ev.translation()
     );
     ev
+}
+
+/// A textureless 10 x 6 x 6 cm box at (0, 0.2).
+fn plain_box() -> Item {
+    Item {
+        texture: None,
+        ..Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 0)
+    }
 }
 
 fn other() -> Item {
@@ -155,10 +163,7 @@ fn a_split_is_a_topology_change() {
 
 #[test]
 fn a_textureless_item_gets_evidence_from_the_shape_module() {
-    let plain = Item {
-        texture: None,
-        ..Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 0)
-    };
+    let plain = plain_box();
     let before = [plain, other()];
     let after = [plain.pushed(0.02, 0.015, 0.05), other()];
     let shape = push(&before, &after, (0.0, 0.2), Module::Shape);
@@ -329,10 +334,7 @@ fn compare_a_pushed_unit_through_toml_frames() {
 /// shape module's hundred candidates (many of them stopped) and on the sparse module's few.
 #[test]
 fn stopping_losing_matches_early_keeps_the_evidence() {
-    let plain = Item {
-        texture: None,
-        ..Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 0)
-    };
+    let plain = plain_box();
     let textured = Item::textured(0.0, 0.2, [0.1, 0.06, 0.06], 1);
     for (item, module) in [(plain, Module::Shape), (textured, Module::Sparse)] {
         let before = [item, other()];
@@ -358,4 +360,34 @@ fn stopping_losing_matches_early_keeps_the_evidence() {
             assert!(stopped > q.candidates.len() / 2, "{stopped} stopped");
         }
     }
+}
+
+/// No candidate motion that turns the unit by more than `max_turn` (90 degrees by default)
+/// is evaluated: a push of a few centimetres turns no box over or around, yet the shape
+/// module's principal-axes alignments of a plain box include such turns, which its symmetry
+/// lets match. The true motion, a small turn, stays the best.
+#[test]
+fn candidates_that_turn_the_unit_over_are_not_evaluated() {
+    let plain = plain_box();
+    let before = [plain, other()];
+    let after = [plain.pushed(0.02, 0.015, 0.05), other()];
+    let every = EvaluateParams {
+        module: Module::Shape,
+        max_turn_deg: 180.0,
+        ..EvaluateParams::default()
+    };
+    let limited = EvaluateParams {
+        max_turn_deg: 90.0,
+        ..every.clone()
+    };
+    let turn = |c: &Candidate| c.transform.rotation.angle().to_degrees();
+    let e = push_with(&before, &after, (0.0, 0.2), &every);
+    let l = push_with(&before, &after, (0.0, 0.2), &limited);
+    let over = e.candidates.iter().filter(|c| turn(c) > 90.0).count();
+    assert!(over > 0, "the alignments include half-turns");
+    assert!(l.candidates.len() < e.candidates.len());
+    assert!(l.candidates.iter().all(|c| turn(c) <= 90.0));
+    let best = l.best().expect("the true motion");
+    assert!(turn(best) < 10.0, "{best:?}");
+    assert!(best.match_fraction > 0.9, "{best:?}");
 }

@@ -412,6 +412,10 @@ mod stages {
             let mut evaluate = EvaluateParams::default();
             evaluate.rigid.seed = seed;
             evaluate.shape.seed = seed;
+            // The model is fitted on every candidate motion, half-turns too: fitted with the
+            // loop's 90-degree turn limit, its validation AUC after two pushes fell from
+            // .917 to .854 (docs/evidence.md, the turn limit).
+            evaluate.max_turn_deg = 180.0;
             Stages {
                 segment: SegmentParams::default(),
                 evaluate,

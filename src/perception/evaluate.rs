@@ -104,6 +104,12 @@ pub struct EvaluateParams {
     /// default, so that `pile compare` reports every candidate's own fraction; the loop
     /// turns it on.
     pub stop_losers: bool,
+    /// Candidate motions that turn the unit by more than this (degrees) are not evaluated,
+    /// except for a resting ball, which rolls. A push of a few centimetres turns no unit
+    /// over or around; such candidates came mostly from the shape module's principal-axes
+    /// alignments, and they let the two parts of a pair that a push had parted match through
+    /// a half-turn (`docs/results.md`, issue 12). 180 evaluates every candidate.
+    pub max_turn_deg: f64,
 }
 
 impl Default for EvaluateParams {
@@ -120,6 +126,7 @@ impl Default for EvaluateParams {
             refine: 3,
             round: RoundParams::default(),
             stop_losers: false,
+            max_turn_deg: 90.0,
         }
     }
 }
@@ -361,8 +368,16 @@ pub fn evaluate(
             .map(|n| r * n)
             .collect::<Vec<_>>()
     });
+    // A ball rolls, so any turn is possible for it.
+    let max_turn = match round {
+        Some(_) => f64::INFINITY,
+        None => params.max_turn_deg.to_radians(),
+    };
     let run = |ev: &mut Evidence, transforms: Vec<(Isometry3<f64>, usize, Source)>| {
-        for (transform, inliers, source) in transforms {
+        let plausible = transforms
+            .into_iter()
+            .filter(|(t, _, _)| t.rotation.angle() <= max_turn);
+        for (transform, inliers, source) in plausible {
             let prepared = prepared.get_or_init(|| PreparedAfter::new(view));
             // A candidate that cannot beat the best before it stops early (the earlier of
             // equals is kept, so the best is the same as with every match in full).

@@ -53,6 +53,10 @@ const FINGERTIPS_WIDTH: f64 = 0.02;
 /// moved its parts apart (see `plan_around`).
 const PART_MOVED: f64 = 0.95;
 
+/// A push across the last one is at most this far from perpendicular to it: the cosine of
+/// 60 degrees.
+const ACROSS: f64 = 0.5;
+
 /// Heights of the target's visible points above the table, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heights {
@@ -329,6 +333,25 @@ impl PushPlanner {
                     && let Some(last) = around.tried.last() =>
             {
                 ranked(&free, 0, |c| c.plan.direction.dot(last))
+            }
+            // A push that moved the unit as one body (matching `PART_MOVED` or more) is
+            // followed by one from a side across it, 60 to 120 degrees away, the best by
+            // clearance among those: two items that moved together along one line may part
+            // across it. The paper's next push mostly came from where the last one did, and
+            // a rigid pair pushed so twice was grasped as one item (`docs/results.md`,
+            // issue 12).
+            Direction::Away
+                if retry == 0
+                    && around.last_match >= PART_MOVED
+                    && let Some(last) = around.tried.last()
+                    && let across = free
+                        .iter()
+                        .copied()
+                        .filter(|c| c.plan.direction.dot(last).abs() <= ACROSS)
+                        .collect::<Vec<_>>()
+                    && !across.is_empty() =>
+            {
+                ranked(&across, 0, |c| c.score)
             }
             // The paper's: large forward, small backward clearance; each retry the next best.
             _ => ranked(&free, retry, |c| c.score),
@@ -644,31 +667,41 @@ mod tests {
         assert!((plan.motion - 0.02).abs() < 1e-9, "{plan:?}");
     }
 
+    /// The paper's push of `target` among `others` after the pushes `tried`, the last of
+    /// which left `last_match` of the unit matching, on its `retry`-th retry.
+    fn away_after(
+        target: &Footprint,
+        others: &[&Footprint],
+        tried: &[Vector2<f64>],
+        last_match: f64,
+        retry: u32,
+    ) -> PushPlan {
+        let around = Surroundings {
+            others,
+            workspace: &table(),
+            pile_centre: Point2::origin(),
+            tried,
+            last_match,
+        };
+        PushPlanner::default()
+            .plan_around(
+                target,
+                ON_TABLE,
+                &around,
+                &action(Direction::Away),
+                0,
+                retry,
+            )
+            .unwrap()
+    }
+
     #[test]
     fn a_push_that_moved_the_parts_apart_is_carried_on() {
         let target = Footprint::rectangle(Point2::new(0.0, 0.0), 0.06, 0.06);
         let left = Footprint::rectangle(Point2::new(-0.09, 0.0), 0.06, 0.06);
         // The last push went up (+y) and moved the unit measurably.
         let tried = [Vector2::y()];
-        let plan = |last_match: f64, retry: u32| {
-            let around = Surroundings {
-                others: &[&left],
-                workspace: &table(),
-                pile_centre: Point2::origin(),
-                tried: &tried,
-                last_match,
-            };
-            PushPlanner::default()
-                .plan_around(
-                    &target,
-                    ON_TABLE,
-                    &around,
-                    &action(Direction::Away),
-                    0,
-                    retry,
-                )
-                .unwrap()
-        };
+        let plan = |last_match, retry| away_after(&target, &[&left], &tried, last_match, retry);
         // Less than 95 % of the unit matched: its parts moved apart, so the next push goes
         // on up rather than away from the left neighbour.
         let on = plan(0.8, 0);
@@ -679,6 +712,40 @@ mod tests {
             let away = plan(last_match, retry);
             assert!(away.direction.x > 0.7, "{last_match} {retry}: {away:?}");
         }
+    }
+
+    #[test]
+    fn a_push_that_moved_the_unit_as_one_is_followed_by_one_across_it() {
+        let target = Footprint::rectangle(Point2::new(0.0, 0.0), 0.06, 0.06);
+        let left = Footprint::rectangle(Point2::new(-0.09, 0.0), 0.06, 0.06);
+        // The last push went right (+x), away from the left neighbour, as the paper's
+        // would again.
+        let tried = [Vector2::x()];
+        let plan = |others: &[&Footprint], last_match, retry| {
+            away_after(&target, others, &tried, last_match, retry)
+        };
+        // It matched 95 % or more: the next push comes from a side across it.
+        for last_match in [0.95, 1.0] {
+            let across = plan(&[&left], last_match, 0);
+            assert!(
+                across.direction.dot(&Vector2::x()).abs() <= ACROSS + 1e-9,
+                "{last_match}: {across:?}"
+            );
+        }
+        // Less matched, or a retry of an unmoved push: not across.
+        for (last_match, retry) in [(0.94, 0), (0.99, 1)] {
+            let p = plan(&[&left], last_match, retry);
+            assert!(
+                p.direction.dot(&Vector2::x()).abs() > ACROSS,
+                "{last_match} {retry}: {p:?}"
+            );
+        }
+        // Neighbours touching above and below leave no room behind the contacts across
+        // it: the paper's push, away from the left neighbour.
+        let above = Footprint::rectangle(Point2::new(0.0, 0.06), 0.06, 0.06);
+        let below = Footprint::rectangle(Point2::new(0.0, -0.06), 0.06, 0.06);
+        let boxed = plan(&[&left, &above, &below], 1.0, 0);
+        assert!(boxed.direction.x > 0.7, "{boxed:?}");
     }
 
     #[test]
