@@ -18,12 +18,12 @@
 //! `cargo run --release --example comoving -- TRACE.jsonl...` (traces of `pile eval`, whose
 //! scenes are `scenes/NAME.toml`; `--verbose` prints every push).
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
-use nalgebra::{Point2, Point3, Vector2};
+use pile::robot::Robot;
 use pile::robot::sim::{ItemId, SimRobot};
-use pile::robot::{GraspCommand, PushCommand, Robot};
-use serde_json::Value;
+
+mod replay;
+use replay::{Move, Trace, item_ids};
 
 /// Below this residual (metres) two items moved as one body for the sensor.
 const RIGID: f32 = 0.004;
@@ -74,98 +74,58 @@ struct Grasp {
     residuals: Vec<f32>,
 }
 
-fn several_item_grasps(trace: &str) -> Result<Vec<Grasp>, String> {
-    let text =
-        std::fs::read_to_string(trace).map_err(|e| format!("cannot read trace {trace}: {e}"))?;
-    let events: Vec<Value> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            serde_json::from_str(l)
-                .map_err(|e| format!("{trace}:{}: not a trace event: {e}", i + 1))
-        })
-        .collect::<Result<_, _>>()?;
-    let start = events
-        .first()
-        .filter(|e| e["event"] == "start")
-        .ok_or_else(|| format!("{trace}: the first line is not the trace's start event"))?;
-    let (Some(name), Some(seed)) = (start["scene"].as_str(), start["seed"].as_u64()) else {
-        return Err(format!("{trace}:1: the start event names no scene or seed"));
-    };
-    let scene = PathBuf::from(format!("scenes/{name}.toml"));
-    let mut robot = SimRobot::from_file(&scene, Some(seed))
-        .map_err(|e| format!("{trace}: scene {}: {e}", scene.display()))?;
-    let num = |i: usize, v: &Value| {
-        v.as_f64()
-            .ok_or_else(|| format!("{trace}:{}: a number is missing", i + 1))
+fn several_item_grasps(path: &str) -> Result<Vec<Grasp>, String> {
+    let trace = Trace::read(path)?;
+    let (mut robot, _) = trace.robot(None)?;
+    let poses = |robot: &SimRobot| {
+        (0..robot.items().len())
+            .map(|k| robot.world().pose(ItemId(k as u16)))
+            .collect::<Vec<_>>()
     };
     let mut grasps = Vec::new();
     // Item poses before and after each push on the current target.
     let mut pushes = Vec::new();
-    for (i, e) in events.iter().enumerate() {
+    for (i, e) in trace.events.iter().enumerate() {
         if e["event"] == "target" && e["kept"] == false {
             pushes.clear();
         }
-        if e["event"] != "act" || !(e["action"] == "push" || e["action"] == "grasp") {
+        let Some(command) = trace.move_at(i)? else {
             continue;
-        }
-        let poses = |robot: &SimRobot| {
-            (0..robot.items().len())
-                .map(|k| robot.world().pose(ItemId(k as u16)))
-                .collect::<Vec<_>>()
         };
         let before = poses(&robot);
-        if e["action"] == "push" {
-            let d = num(i, &e["direction_deg"])?.to_radians();
-            robot
-                .push(&PushCommand {
-                    start: Point2::new(num(i, &e["start"][0])?, num(i, &e["start"][1])?),
-                    direction: Vector2::new(d.cos(), d.sin()),
-                    length: num(i, &e["length"])?,
-                    height: num(i, &e["height"])?,
-                })
-                .map_err(|e| format!("{trace}:{}: {e}", i + 1))?;
-            pushes.push((before, poses(&robot)));
-            continue;
-        }
-        let truth = events[i + 1..]
-            .iter()
-            .find(|g| g["event"] == "grasp")
-            .map(|g| &g["truth"])
-            .ok_or_else(|| format!("{trace}:{}: a grasp without its grasp event", i + 1))?;
-        let outcome = truth["outcome"].as_str().unwrap_or_default().to_string();
-        if SEVERAL.contains(&outcome.as_str()) {
-            let items: Vec<usize> = truth["target_items"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .filter_map(Value::as_u64)
+        match command {
+            Move::Push(push) => {
+                robot
+                    .push(&push)
+                    .map_err(|e| format!("{}: {e}", trace.at(i)))?;
+                pushes.push((before, poses(&robot)));
+            }
+            Move::Grasp(grasp) => {
+                let truth = trace
+                    .grasp_truth_after(i)
+                    .ok_or_else(|| format!("{}: a grasp without its grasp event", trace.at(i)))?;
+                let outcome = truth["outcome"].as_str().unwrap_or_default().to_string();
+                if SEVERAL.contains(&outcome.as_str()) {
+                    let items: Vec<usize> = item_ids(truth, "target_items")
+                        .into_iter()
                         .map(|k| k as usize)
-                        .collect()
-                })
-                .unwrap_or_default();
-            let residuals = pushes
-                .iter()
-                .map(|(b, a)| rigid_residual(&items, b, a))
-                .collect();
-            grasps.push(Grasp {
-                cycle: e["cycle"].as_u64().unwrap_or_default(),
-                outcome,
-                residuals,
-            });
+                        .collect();
+                    let residuals = pushes
+                        .iter()
+                        .map(|(b, a)| rigid_residual(&items, b, a))
+                        .collect();
+                    grasps.push(Grasp {
+                        cycle: e["cycle"].as_u64().unwrap_or_default(),
+                        outcome,
+                        residuals,
+                    });
+                }
+                robot
+                    .grasp_and_place(&grasp)
+                    .map_err(|e| format!("{}: {e}", trace.at(i)))?;
+                pushes.clear();
+            }
         }
-        robot
-            .grasp_and_place(&GraspCommand {
-                center: Point3::new(
-                    num(i, &e["center"][0])?,
-                    num(i, &e["center"][1])?,
-                    num(i, &e["height"])?,
-                ),
-                yaw: num(i, &e["yaw_deg"])?.to_radians(),
-                opening: num(i, &e["opening"])?,
-            })
-            .map_err(|e| format!("{trace}:{}: {e}", i + 1))?;
-        pushes.clear();
     }
     Ok(grasps)
 }
