@@ -175,6 +175,16 @@ impl SimWorld {
             if body.is_sleeping() || !body.is_dynamic() {
                 continue;
             }
+            let w = body.angvel();
+            let rolling = Vector::new(w.x, w.y, 0.0);
+            let speed = rolling.length();
+            // Slower than what counts as resting: left to the damping and to sleeping, so
+            // that the resistance never keeps a resting pile busy. Tested first, as it is the
+            // cheapest: most awake items do not roll, and the contact and AABB queries below
+            // were a few per cent of a push.
+            if speed < REST_ANGVEL {
+                continue;
+            }
             let touching = body.colliders().iter().any(|&c| {
                 self.physics
                     .contact_pairs_with(c)
@@ -186,14 +196,6 @@ impl SimWorld {
             let id = self.items[i].id;
             let radius = (self.center(id).z - self.bottom(id)).max(0.005);
             let body = &mut self.physics.bodies[handle];
-            let w = body.angvel();
-            let rolling = Vector::new(w.x, w.y, 0.0);
-            let speed = rolling.length();
-            // Slower than what counts as resting: left to the damping and to sleeping, so
-            // that the resistance never keeps a resting pile busy.
-            if speed < REST_ANGVEL {
-                continue;
-            }
             let impulse = ROLLING_RESISTANCE * body.mass() * g * radius * DT;
             // The most this impulse can slow the body (about its smallest inertia): when that
             // could stop or reverse the roll, stop it instead, so that a resting item does not
