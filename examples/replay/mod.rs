@@ -1,7 +1,8 @@
 //! A simulated episode's trace read back for replay on the simulator: its events, the
 //! scene and seed of its start event, and the robot commands of its pushes and grasps.
 //! The same scene and seed give the same pile and, command for command, the same physics.
-//! Shared by the `replay_truth` and `comoving` examples.
+//! Shared by the `replay_truth`, `comoving` and `causes` examples, each of which uses a part.
+#![allow(dead_code)]
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Point2, Point3, Vector2};
