@@ -4,7 +4,8 @@
 
 use nalgebra::Point3;
 use opencv::core::{
-    Mat, Point2f, Size, TermCriteria, TermCriteria_COUNT, TermCriteria_EPS, ToInputArray, Vector,
+    BORDER_CONSTANT, BORDER_REFLECT_101, Mat, Point2f, Size, TermCriteria, TermCriteria_COUNT,
+    TermCriteria_EPS, ToInputArray, Vector,
 };
 use opencv::prelude::*;
 use opencv::{imgproc, video};
@@ -164,6 +165,54 @@ fn harris(
     Ok(corners)
 }
 
+/// The image pyramid `calcOpticalFlowPyrLK` builds for `grey` (the same levels and
+/// borders, no derivatives), so that one pyramid serves both directions of a round trip
+/// with the same tracks.
+fn pyramid(grey: &Mat, p: &FeatureParams) -> Result<Vector<Mat>, PerceptionError> {
+    let mut levels = Vector::<Mat>::new();
+    video::build_optical_flow_pyramid(
+        grey,
+        &mut levels,
+        Size::new(p.window, p.window),
+        p.levels,
+        false,
+        BORDER_REFLECT_101,
+        BORDER_CONSTANT,
+        true,
+    )?;
+    Ok(levels)
+}
+
+/// Pyramidal Lucas-Kanade flow of the points `from` of `a` into `b` (images or their
+/// [`pyramid`]s): where they went and whether each was found.
+fn lk(
+    a: &impl ToInputArray,
+    b: &impl ToInputArray,
+    from: &Vector<Point2f>,
+    p: &FeatureParams,
+) -> Result<(Vector<Point2f>, Vector<u8>), PerceptionError> {
+    let criteria = TermCriteria::new(TermCriteria_COUNT + TermCriteria_EPS, 30, 0.01)?;
+    let (mut to, mut status, mut err) = (
+        Vector::<Point2f>::new(),
+        Vector::<u8>::new(),
+        Vector::<f32>::new(),
+    );
+    video::calc_optical_flow_pyr_lk(
+        a,
+        b,
+        from,
+        &mut to,
+        &mut status,
+        &mut err,
+        Size::new(p.window, p.window),
+        p.levels,
+        criteria,
+        0,
+        1e-4,
+    )?;
+    Ok((to, status))
+}
+
 /// Detects corners in `pixels` of `before` and tracks them into `after`; a track counts
 /// only where both ends have depth and, with `after_mask`, the end lies in the mask.
 pub fn track(
@@ -189,34 +238,10 @@ pub fn track(
     if corners.is_empty() {
         return Ok(out);
     }
-    let criteria = TermCriteria::new(TermCriteria_COUNT + TermCriteria_EPS, 30, 0.01)?;
-    let win = Size::new(p.window, p.window);
-    let lk = |a: &Mat,
-              b: &Mat,
-              from: &Vector<Point2f>|
-     -> Result<(Vector<Point2f>, Vector<u8>), PerceptionError> {
-        let (mut to, mut status, mut err) = (
-            Vector::<Point2f>::new(),
-            Vector::<u8>::new(),
-            Vector::<f32>::new(),
-        );
-        video::calc_optical_flow_pyr_lk(
-            a,
-            b,
-            from,
-            &mut to,
-            &mut status,
-            &mut err,
-            win,
-            p.levels,
-            criteria,
-            0,
-            1e-4,
-        )?;
-        Ok((to, status))
-    };
-    let (fwd, st_f) = lk(&g0, &g1, &corners)?;
-    let (back, st_b) = lk(&g1, &g0, &fwd)?;
+    // Each image's pyramid is built once for both directions of the round trip.
+    let (p0, p1) = (pyramid(&g0, p)?, pyramid(&g1, p)?);
+    let (fwd, st_f) = lk(&p0, &p1, &corners, p)?;
+    let (back, st_b) = lk(&p1, &p0, &fwd, p)?;
     let pixel = |q: Point2f| -> Option<usize> {
         let (x, y) = (q.x.round(), q.y.round());
         (x >= 0.0 && y >= 0.0 && (x as usize) < w && (y as usize) < h)
@@ -314,5 +339,58 @@ mod tests {
         }
         let none = corners_inside(&image, &inside, (160, 120), &[], &FeatureParams::default());
         assert!(none.unwrap().is_empty());
+    }
+
+    /// The same image moved 3 pixels right and 2 down (the left and top edges new).
+    fn shifted(image: &Mat) -> Mat {
+        let (w, h) = (160usize, 120usize);
+        let data = image.data_bytes().unwrap();
+        let mut g = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let (sx, sy) = (x.saturating_sub(3), y.saturating_sub(2));
+                g[y * w + x] = data[sy * w + sx];
+            }
+        }
+        Mat::new_rows_cols_with_data(h as i32, w as i32, &g)
+            .unwrap()
+            .try_clone()
+            .unwrap()
+    }
+
+    #[test]
+    fn one_pyramid_for_both_directions_tracks_as_the_images_do() {
+        let (image, inside, pixels) = textured();
+        let moved = shifted(&image);
+        for width in [640, 320] {
+            let p = FeatureParams::default().for_width(width);
+            let corners = corners_inside(&image, &inside, (160, 120), &pixels, &p).unwrap();
+            let (a, b) = (pyramid(&image, &p).unwrap(), pyramid(&moved, &p).unwrap());
+            let (fwd, found) = lk(&image, &moved, &corners, &p).unwrap();
+            assert_eq!(
+                (fwd.to_vec(), found.to_vec()),
+                {
+                    let (f, s) = lk(&a, &b, &corners, &p).unwrap();
+                    (f.to_vec(), s.to_vec())
+                },
+                "forward at reference width {width}"
+            );
+            let (back, _) = lk(&moved, &image, &fwd, &p).unwrap();
+            let (back_pyr, _) = lk(&b, &a, &fwd, &p).unwrap();
+            assert_eq!(back.to_vec(), back_pyr.to_vec(), "back at {width}");
+            // The flow is real: most corners moved by the shift.
+            let moved_right = (0..corners.len())
+                .filter(|&i| {
+                    let (c, f) = (corners.get(i).unwrap(), fwd.get(i).unwrap());
+                    found.get(i).unwrap() == 1
+                        && ((f.x - c.x - 3.0).abs() < 0.5 && (f.y - c.y - 2.0).abs() < 0.5)
+                })
+                .count();
+            assert!(
+                moved_right * 2 > corners.len(),
+                "{moved_right} of {}",
+                corners.len()
+            );
+        }
     }
 }
