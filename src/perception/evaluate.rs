@@ -402,25 +402,19 @@ pub fn evaluate(
             {
                 ev.best = Some(ev.candidates.len());
             }
-            ev.candidates.push(match m {
-                Some(m) => Candidate {
-                    transform,
-                    inliers,
-                    match_fraction: m.fraction,
-                    plain_fraction: m.plain_fraction,
-                    visible: m.visible,
-                    source,
-                    stopped: false,
-                },
-                None => Candidate {
-                    transform,
-                    inliers,
-                    match_fraction: beat,
-                    plain_fraction: beat,
-                    visible: 0,
-                    source,
-                    stopped: true,
-                },
+            // A stopped match reports the fraction it could not beat (see `Candidate::stopped`).
+            let (match_fraction, plain_fraction, visible) =
+                m.as_ref().map_or((beat, beat, 0), |m| {
+                    (m.fraction, m.plain_fraction, m.visible)
+                });
+            ev.candidates.push(Candidate {
+                transform,
+                inliers,
+                match_fraction,
+                plain_fraction,
+                visible,
+                source,
+                stopped: m.is_none(),
             });
         }
     };
