@@ -123,6 +123,14 @@ impl From<PushPlan> for crate::robot::PushCommand {
 /// How much further each retry of an unmoved target pushes it, metres.
 const RETRY_STEP: f64 = 0.01;
 
+/// How much further the paper's policy pushes after a push with evidence (the push across
+/// one that moved the unit as one, or the one that carries on a push that moved its parts
+/// apart), metres. At the plain length the parts mostly stayed touching: on the design
+/// heaps (adaptive, seeds 1..16) pushes per counted item fell from 7.8 to 6.3, targets
+/// given up after ten pushes from 119 to 66 (seeds 1..8), and single grasps per attempt
+/// rose from .909 to .935.
+const FOLLOW_UP_STEP: f64 = 0.02;
+
 struct Candidate {
     plan: PushPlan,
     score: f64,
@@ -220,7 +228,9 @@ impl PushPlanner {
     /// footprint's boundary toward its centroid; after a push that moved the unit
     /// measurably but left less than 95 % of it matching (its parts moved apart), the
     /// paper's policy takes the contact nearest in direction to that push, so that the next
-    /// push carries the parts further apart instead of pushing them back together.
+    /// push carries the parts further apart instead of pushing them back together; after one
+    /// that moved it as one body, the best contact across that push. Either push after
+    /// evidence goes `FOLLOW_UP_STEP` further.
     /// `along`, `across`, `angle`, `outward` and `joint` name lines (see [`aim::lines`]);
     /// when none of them has room for the fingertips and stays in the workspace, the
     /// contact nearest in direction to the first line is taken instead. Every push keeps
@@ -241,7 +251,11 @@ impl PushPlanner {
             });
         }
         let height = self.retry_height(heights, action.height, retry);
-        let extra = RETRY_STEP * f64::from(retry);
+        let follow_up = action.direction == Direction::Away
+            && retry == 0
+            && around.last_match > 0.0
+            && !around.tried.is_empty();
+        let extra = RETRY_STEP * f64::from(retry) + if follow_up { FOLLOW_UP_STEP } else { 0.0 };
         let candidates: Vec<Candidate> = target
             .boundary_samples(self.samples)
             .into_iter()
@@ -746,6 +760,29 @@ mod tests {
         let below = Footprint::rectangle(Point2::new(0.0, -0.06), 0.06, 0.06);
         let boxed = plan(&[&left, &above, &below], 1.0, 0);
         assert!(boxed.direction.x > 0.7, "{boxed:?}");
+    }
+
+    #[test]
+    fn a_push_after_evidence_goes_further() {
+        let target = Footprint::rectangle(Point2::new(0.0, 0.0), 0.06, 0.06);
+        let left = Footprint::rectangle(Point2::new(-0.09, 0.0), 0.06, 0.06);
+        let tried = [Vector2::x()];
+        // Beyond the contact-to-centroid distance the paper plans (3 cm here, below the
+        // 4 cm cap): the parts moved apart (0.8) or the unit moved as one (1.0) add the
+        // follow-up step; no evidence adds nothing, a retry its own step.
+        for (last_match, retry, beyond) in [
+            (0.8, 0, FOLLOW_UP_STEP),
+            (1.0, 0, FOLLOW_UP_STEP),
+            (0.0, 0, 0.0),
+            (0.8, 1, RETRY_STEP),
+        ] {
+            let p = away_after(&target, &[&left], &tried, last_match, retry);
+            let planned = (target.centroid - p.contact).norm();
+            assert!(
+                (p.motion - planned - beyond).abs() < 1e-9,
+                "{last_match} {retry}: {p:?}"
+            );
+        }
     }
 
     #[test]
