@@ -374,7 +374,9 @@ fn bench_json_reports_every_stage_with_figures() {
             "{f:?}"
         );
     }
-    // Five cycles; one observation more than cycles (the first one).
+    // Five cycles; one observation more than cycles (the first one), and one more for each
+    // grasp whose fingers closed fully (the look at the arrangement slot that counts thin
+    // items).
     let samples = |name: &str| {
         scene
             .figures
@@ -384,7 +386,11 @@ fn bench_json_reports_every_stage_with_figures() {
             .samples
     };
     assert_eq!(samples("cycle"), 5);
-    assert_eq!(samples("observe"), 6);
+    assert!(
+        (6..=6 + samples("grasp")).contains(&samples("observe")),
+        "{:?}",
+        scene.figures
+    );
     assert_eq!(samples("push") + samples("grasp"), 5);
     assert_eq!(scene.episodes.len(), 1);
     assert_eq!(scene.episodes[0].end, "cycle_limit");
