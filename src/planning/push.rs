@@ -2,7 +2,7 @@
 //! centroid, in the direction with large forward and small backward clearance, so that the
 //! target moves away from its neighbours.
 
-use nalgebra::{Point2, Vector2};
+use nalgebra::{Point2, Rotation2, Vector2};
 
 use super::PlanError;
 use super::aim;
@@ -56,6 +56,10 @@ const PART_MOVED: f64 = 0.95;
 /// A push across the last one is at most this far from perpendicular to it: the cosine of
 /// 60 degrees.
 const ACROSS: f64 = 0.5;
+
+/// How far the pushes of a unit that no push through its centroid can move turn off the
+/// centroid, degrees, in the order they are tried (see `plan_around`).
+const OFF_CENTRE_DEG: [f64; 6] = [15.0, -15.0, 30.0, -30.0, 45.0, -45.0];
 
 /// Heights of the target's visible points above the table, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -271,6 +275,17 @@ impl PushPlanner {
                 )
             })
             .collect();
+        // No push through the centroid stays in the workspace: the unit lies at its edge,
+        // where every such push needs the fingertips outside it or carries the footprint
+        // out. Pushes from the same contacts turned off the centroid still meet the unit
+        // and move it along the edge. Without them the unit was left out until the scene
+        // changed, and an episode whose last unit lay there ended unreached (on the design
+        // heaps 2 of adaptive's 144 episodes, a 4 cm2 item 1 cm from the edge among them).
+        let candidates = if candidates.is_empty() {
+            self.off_centre(target, around, action, height, extra)
+        } else {
+            candidates
+        };
         let free: Vec<&Candidate> = candidates
             .iter()
             .filter(|c| c.room >= self.gripper_clearance)
@@ -371,6 +386,29 @@ impl PushPlanner {
             _ => ranked(&free, retry, |c| c.score),
         };
         Ok(chosen.plan)
+    }
+
+    /// The pushes from the boundary samples turned `OFF_CENTRE_DEG` off the centroid, those
+    /// that meet the target and stay in the workspace.
+    fn off_centre(
+        &self,
+        target: &Footprint,
+        around: &Surroundings,
+        action: &PushAction,
+        height: f64,
+        extra: f64,
+    ) -> Vec<Candidate> {
+        let samples = target.boundary_samples(self.samples);
+        OFF_CENTRE_DEG
+            .iter()
+            .flat_map(|deg| {
+                let turn = Rotation2::new(deg.to_radians());
+                samples.iter().filter_map(move |&contact| {
+                    let aim = contact + turn * (target.centroid - contact);
+                    self.candidate(target, around, action, height, extra, contact, aim)
+                })
+            })
+            .collect()
     }
 
     /// The push from the hull point `contact` toward `aim`, if its path meets the target and
@@ -863,6 +901,37 @@ mod tests {
             matches!(result, Err(PlanError::NoFeasiblePush { .. })),
             "{result:?}"
         );
+    }
+
+    #[test]
+    fn a_unit_at_the_edge_is_pushed_off_its_centre() {
+        // A 2 cm item whose centroid is 0.5 mm nearer the edge than the fingertips may come
+        // (the planner's 1 cm margin) and whose footprint reaches just past it: through the
+        // centroid, a push along the edge starts too near it, one inwards starts outside,
+        // and one outwards carries the footprint out.
+        let target = Footprint::rectangle(Point2::new(0.0, -0.2405), 0.02, 0.02);
+        let p = PushPlanner::default();
+        let plan = p
+            .plan(
+                &target,
+                ON_TABLE,
+                &[],
+                &table(),
+                &action(Direction::Away),
+                0,
+            )
+            .unwrap();
+        let to_centroid = (target.centroid - plan.contact).normalize();
+        let off = to_centroid.perp(&plan.direction).asin().to_degrees().abs();
+        assert!(off > 10.0, "{off} deg off the centroid: {plan:?}");
+        assert!(table().contains(plan.start, p.margin), "{plan:?}");
+        for corner in &target.polygon {
+            let moved = corner + plan.direction * plan.motion;
+            assert!(
+                moved.y >= corner.y.min(-0.25) - 1e-9,
+                "{corner} to {moved}: {plan:?}"
+            );
+        }
     }
 
     #[test]
