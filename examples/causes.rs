@@ -7,13 +7,18 @@
 //!   (unmoved, under 1 cm, or a split, merge or vanished target).
 //! - Matched pushes whose best match fraction is below 0.95.
 //! - Targets by how their turn ended (a grasp and its Table I outcome, a split, merge or
-//!   vanished unit, dropped for another, or the episode's end), with the pushes on them.
+//!   vanished unit, given up after more than ten pushes, dropped for another sooner, or the
+//!   episode's end), with the pushes on them.
 //!
 //! `cargo run --release --example causes -- OUT/traces/adaptive-*.jsonl`
 use std::collections::BTreeMap;
 
 mod replay;
 use replay::Trace;
+
+/// A target pushed more times than this and then not kept was given up (the paper's
+/// strategies' `max_pushes`).
+const GIVE_UP_PUSHES: usize = 10;
 
 /// The figures, summed over traces.
 #[derive(Default)]
@@ -54,7 +59,12 @@ impl Tally {
                 "decide" => self.cycles += 1,
                 "target" => {
                     if e["kept"] == false {
-                        self.close(turn.take(), "dropped for another");
+                        // Sec. VI-A: a target is kept for at most ten pushes.
+                        let how = match &turn {
+                            Some(t) if t.pushes > GIVE_UP_PUSHES => "given up",
+                            _ => "dropped for another",
+                        };
+                        self.close(turn.take(), how);
                         turn = Some(Turn::default());
                     }
                     if let Some(t) = &mut turn {
