@@ -260,20 +260,13 @@ impl PushPlanner {
             && around.last_match > 0.0
             && !around.tried.is_empty();
         let extra = RETRY_STEP * f64::from(retry) + if follow_up { FOLLOW_UP_STEP } else { 0.0 };
-        let candidates: Vec<Candidate> = target
-            .boundary_samples(self.samples)
-            .into_iter()
-            .filter_map(|contact| {
-                self.candidate(
-                    target,
-                    around,
-                    action,
-                    height,
-                    extra,
-                    contact,
-                    target.centroid,
-                )
-            })
+        // Every push of this plan, from a contact toward an aim.
+        let push =
+            |contact, aim| self.candidate(target, around, action, height, extra, contact, aim);
+        let samples = target.boundary_samples(self.samples);
+        let candidates: Vec<Candidate> = samples
+            .iter()
+            .filter_map(|&contact| push(contact, target.centroid))
             .collect();
         // No push through the centroid stays in the workspace: the unit lies at its edge,
         // where every such push needs the fingertips outside it or carries the footprint
@@ -282,7 +275,7 @@ impl PushPlanner {
         // changed, and an episode whose last unit lay there ended unreached (on the design
         // heaps 2 of adaptive's 144 episodes, a 4 cm2 item 1 cm from the edge among them).
         let candidates = if candidates.is_empty() {
-            self.off_centre(target, around, action, height, extra)
+            off_centre(target, &samples, push)
         } else {
             candidates
         };
@@ -310,7 +303,7 @@ impl PushPlanner {
                 .filter_map(|l| {
                     let back = ray_polygon(l.through, -l.direction, target)?;
                     let entry = l.through - l.direction * back;
-                    self.candidate(target, around, action, height, extra, entry, l.through)
+                    push(entry, l.through)
                 })
                 .filter(|c| c.room >= self.gripper_clearance)
                 .collect();
@@ -386,29 +379,6 @@ impl PushPlanner {
             _ => ranked(&free, retry, |c| c.score),
         };
         Ok(chosen.plan)
-    }
-
-    /// The pushes from the boundary samples turned `OFF_CENTRE_DEG` off the centroid, those
-    /// that meet the target and stay in the workspace.
-    fn off_centre(
-        &self,
-        target: &Footprint,
-        around: &Surroundings,
-        action: &PushAction,
-        height: f64,
-        extra: f64,
-    ) -> Vec<Candidate> {
-        let samples = target.boundary_samples(self.samples);
-        OFF_CENTRE_DEG
-            .iter()
-            .flat_map(|deg| {
-                let turn = Rotation2::new(deg.to_radians());
-                samples.iter().filter_map(move |&contact| {
-                    let aim = contact + turn * (target.centroid - contact);
-                    self.candidate(target, around, action, height, extra, contact, aim)
-                })
-            })
-            .collect()
     }
 
     /// The push from the hull point `contact` toward `aim`, if its path meets the target and
@@ -561,6 +531,26 @@ impl PushPlanner {
 
 /// Distance from `p` along `direction` to the nearest other unit or the workspace edge
 /// (0 when `p` lies inside another unit).
+/// The pushes `push` makes from the boundary `samples` turned `OFF_CENTRE_DEG` off the
+/// target's centroid.
+fn off_centre(
+    target: &Footprint,
+    samples: &[Point2<f64>],
+    push: impl Fn(Point2<f64>, Point2<f64>) -> Option<Candidate>,
+) -> Vec<Candidate> {
+    let push = &push;
+    OFF_CENTRE_DEG
+        .iter()
+        .flat_map(|deg| {
+            let turn = Rotation2::new(deg.to_radians());
+            samples.iter().filter_map(move |&contact| {
+                let aim = contact + turn * (target.centroid - contact);
+                push(contact, aim)
+            })
+        })
+        .collect()
+}
+
 fn ray_to_others(
     p: Point2<f64>,
     direction: Vector2<f64>,
