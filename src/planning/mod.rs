@@ -5,6 +5,7 @@ mod aim;
 pub mod geometry;
 mod grasp;
 mod joint;
+mod layers;
 #[cfg(test)]
 mod modes_tests;
 mod push;
@@ -13,6 +14,7 @@ pub use aim::{Line, principal_axes};
 pub use geometry::{Bounds, Footprint};
 pub use grasp::{GraspPlan, GraspPlanner};
 pub use joint::{Joint, weakest_joint};
+pub use layers::{Layers, layers};
 pub use push::{Heights, MIN_PUSH, PushPlan, PushPlanner, Surroundings};
 
 /// Why no motion could be planned.

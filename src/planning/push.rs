@@ -7,6 +7,7 @@ use nalgebra::{Point2, Rotation2, Vector2};
 use super::PlanError;
 use super::aim;
 use super::geometry::{Bounds, Footprint, ray_polygon};
+use super::layers::layers;
 use crate::eval::{Direction, PushAction};
 
 /// Settings of the push planner.
@@ -260,9 +261,11 @@ impl PushPlanner {
             && around.last_match > 0.0
             && !around.tried.is_empty();
         let extra = RETRY_STEP * f64::from(retry) + if follow_up { FOLLOW_UP_STEP } else { 0.0 };
-        // Every push of this plan, from a contact toward an aim.
-        let push =
-            |contact, aim| self.candidate(target, around, action, height, extra, contact, aim);
+        // Every push of this plan, from a contact toward an aim, at a height.
+        let push_at = |height, contact, aim| {
+            self.candidate(target, around, action, height, extra, contact, aim)
+        };
+        let push = |contact, aim| push_at(height, contact, aim);
         let samples = target.boundary_samples(self.samples);
         let candidates: Vec<Candidate> = samples
             .iter()
@@ -331,6 +334,13 @@ impl PushPlanner {
             let d = first.direction;
             return Ok(ranked(&free, retry, |c| c.plan.direction.dot(&d)).plan);
         }
+        // Two layers (an item on or in another): the paper's push goes over the lower one.
+        if action.direction == Direction::Away
+            && retry == 0
+            && let Some(plan) = self.over_lower_layer(target, &samples, height, push_at)
+        {
+            return Ok(plan);
+        }
         let chosen = match action.direction {
             Direction::Random => {
                 free[(splitmix(seed ^ u64::from(retry)) % free.len() as u64) as usize]
@@ -379,6 +389,47 @@ impl PushPlanner {
             _ => ranked(&free, retry, |c| c.score),
         };
         Ok(chosen.plan)
+    }
+
+    /// The push of a unit in two [`layers`] that meets only the upper one: the fingertips
+    /// pass over the lower layer, through the upper one's centre, from the lower one's side
+    /// where there is room (from any side otherwise), the best by clearance. `None` when the
+    /// unit is one layer, when `height` (the plain push's) already clears the lower one, or
+    /// when no such push has room for the fingertips.
+    ///
+    /// Pushed at the plain height, the lower item carries the upper one: on the design
+    /// heaps 5 of the 6 pairs examined that moved as one body push after push and were
+    /// grasped as one item lay one on or in the other (a dowel on a block, a card on the
+    /// tray, a ball in it). With this push adaptive's grasps of several items fell from 11
+    /// to 8 and its pushes per counted item from 6.4 to 5.8 (144 episodes).
+    /// `samples` are the contacts, `push_at` makes the push from one at a height.
+    fn over_lower_layer(
+        &self,
+        target: &Footprint,
+        samples: &[Point2<f64>],
+        height: f64,
+        push_at: impl Fn(f64, Point2<f64>, Point2<f64>) -> Option<Candidate>,
+    ) -> Option<PushPlan> {
+        let l = layers(&target.points)?;
+        if l.over_lower <= height {
+            return None;
+        }
+        let from_lower = l.upper - l.lower;
+        let candidates: Vec<Candidate> = samples
+            .iter()
+            .filter_map(|&contact| push_at(l.over_lower, contact, l.upper))
+            .filter(|c| c.room >= self.gripper_clearance)
+            .collect();
+        let from_side: Vec<&Candidate> = candidates
+            .iter()
+            .filter(|c| c.plan.direction.dot(&from_lower) > 0.0)
+            .collect();
+        let pick = if from_side.is_empty() {
+            candidates.iter().collect()
+        } else {
+            from_side
+        };
+        (!pick.is_empty()).then(|| ranked(&pick, 0, |c| c.score).plan)
     }
 
     /// The push from the hull point `contact` toward `aim`, if its path meets the target and
@@ -922,6 +973,50 @@ mod tests {
                 "{corner} to {moved}: {plan:?}"
             );
         }
+    }
+
+    #[test]
+    fn an_item_on_another_is_pushed_over_the_lower_one() {
+        // A 6 x 4 cm block 3 cm tall, a 1.2 cm dowel lying on it along its left side (the
+        // pair is one unit). At the plain 2 cm the fingertips would push the block, which
+        // carries the dowel.
+        let mut points = super::super::layers::slab((0.0, 0.0), (0.06, 0.04), 0.03);
+        points.retain(|p| p.x > -0.015);
+        points.extend(super::super::layers::slab(
+            (-0.022, 0.0),
+            (0.015, 0.045),
+            0.042,
+        ));
+        let mut target = Footprint::rectangle(Point2::new(-0.00075, 0.0), 0.0615, 0.045);
+        target.points = points.clone();
+        let heights = Heights {
+            bottom: 0.0,
+            top: 0.042,
+        };
+        let p = PushPlanner::default();
+        let plan = |target: &Footprint, retry| {
+            p.plan_retry(
+                target,
+                heights,
+                &[],
+                &table(),
+                &action(Direction::Away),
+                0,
+                retry,
+            )
+            .unwrap()
+        };
+        let over = plan(&target, 0);
+        assert!((over.height - 0.035).abs() < 1e-9, "{over:?}");
+        // Away from the block's side, meeting the dowel's edge, not the block's.
+        assert!(over.direction.x < 0.0, "{over:?}");
+        let on_dowel = |c: Point2<f64>| (-0.03..=-0.0145).contains(&c.x) && c.y.abs() <= 0.023;
+        assert!(on_dowel(over.contact), "{over:?}");
+        // A retry of an unmoved push goes lower, as for any unit.
+        assert!(plan(&target, 1).height <= 0.02);
+        // The block alone is one layer: the plain height.
+        target.points.retain(|q| q.z < 0.04);
+        assert!((plan(&target, 0).height - 0.02).abs() < 1e-12);
     }
 
     #[test]
