@@ -1,6 +1,6 @@
 //! Pushes: a commanded 3 cm push moves an isolated box 2-4 cm; a push off the table loses
 //! the item; the workspace guard refuses pushes that leave the workspace; the descent starts
-//! just above the items within reach.
+//! just above the items within reach; an item lying on another is pushed over the lower one.
 
 use std::path::Path;
 
@@ -211,4 +211,83 @@ fn a_push_descends_from_just_above_the_items_within_reach() {
     w.place(ItemId(0), 0.3, 0.3, 0.0);
     let gone = w.clear_above(Vector::new(-0.046, 0.0, 0.015), 0.015);
     assert!((gone - 0.035).abs() < 1e-6, "{gone}");
+}
+
+/// A 2 x 5 x 1.2 cm box (a card deck) lying on the left part of a 6 x 4 x 3 cm block.
+fn deck_on_block() -> SimRobot {
+    let text = "seed = 5\n[pile]\nradius = 0.0\ntumble = false\n[camera]\nnoise = false\n\
+                [[item]]\nshape = \"box\"\nsize = [0.06, 0.04, 0.03]\ncolor = [30, 30, 200]\n\
+                pattern = \"stripes\"\n\
+                [[item]]\nshape = \"box\"\nsize = [0.02, 0.05, 0.012]\ncolor = [200, 30, 30]\n\
+                pattern = \"checker\"\n";
+    let mut r = SimRobot::new(Scene::parse(text, Path::new("inline.toml")).unwrap()).unwrap();
+    let w = r.world_mut();
+    w.place(ItemId(0), 0.0, 0.0, 0.0);
+    w.place_above(ItemId(1), -0.018, 0.0, 0.0, 0.03);
+    assert!(w.settle(2.0));
+    assert!(
+        r.world().bottom(ItemId(1)) > 0.025,
+        "the deck rests on the block"
+    );
+    r
+}
+
+/// How far each of the two items moved on the table plane.
+fn moved(before: &[pile::robot::sim::ItemTruth], r: &SimRobot) -> Vec<f64> {
+    before
+        .iter()
+        .zip(r.items())
+        .map(|(b, a)| (a.position[0] - b.position[0]).hypot(a.position[1] - b.position[1]))
+        .collect()
+}
+
+#[test]
+fn an_item_lying_on_another_is_pushed_over_the_lower_one_and_slides_off() {
+    use pile::eval::{Direction, PushAction};
+    use pile::framework::geometry::{footprint, heights};
+    use pile::perception::{SegmentParams, segment};
+    use pile::planning::{Bounds, PushPlanner, Surroundings};
+    let mut r = deck_on_block();
+    let seen = segment(&r.observe().unwrap(), &SegmentParams::default()).unwrap();
+    assert_eq!(seen.units.len(), 1, "the deck and the block are one unit");
+    let unit = &seen.units[0];
+    let workspace = Bounds {
+        min: Point2::new(-0.3, -0.25),
+        max: Point2::new(0.3, 0.25),
+    };
+    let action = PushAction {
+        unit: unit.id,
+        max_length: 0.04,
+        direction: Direction::Away,
+        height: 0.02,
+        min_length: 0.015,
+        angle: 0.0,
+    };
+    let around = Surroundings {
+        others: &[],
+        workspace: &workspace,
+        pile_centre: Point2::new(unit.centroid.x, unit.centroid.y),
+        tried: &[],
+        last_match: 0.0,
+    };
+    let plan = PushPlanner::default()
+        .plan_around(&footprint(unit), heights(unit), &around, &action, 0, 0)
+        .unwrap();
+    assert!(plan.height > 0.03, "over the block's top: {plan:?}");
+    // The same push at the plain 2 cm moves the block, which carries the deck.
+    let mut plain = deck_on_block();
+    let before = plain.items();
+    plain
+        .push(&PushCommand {
+            height: 0.02,
+            ..plan.into()
+        })
+        .unwrap();
+    let m = moved(&before, &plain);
+    assert!(m[0] > 0.015 && m[1] > 0.015, "plain: {m:?}");
+    // Over the block, the fingertips meet only the deck.
+    let before = r.items();
+    r.push(&plan.into()).unwrap();
+    let m = moved(&before, &r);
+    assert!(m[0] < 0.005 && m[1] > 0.015, "over the lower one: {m:?}");
 }

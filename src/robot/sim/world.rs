@@ -269,6 +269,12 @@ impl SimWorld {
     /// Moves an item by hand so that it rests on the table at (x, y) with the given yaw and
     /// its current tilt removed (for test set-ups and hand-made scenes); call `settle` after.
     pub fn place(&mut self, id: ItemId, x: f32, y: f32, yaw: f32) {
+        self.place_above(id, x, y, yaw, 0.0);
+    }
+
+    /// [`place`](Self::place) with the item's lowest point `bottom` above the table (to
+    /// stack it on another item); call `settle` after.
+    pub fn place_above(&mut self, id: ItemId, x: f32, y: f32, yaw: f32, bottom: f32) {
         let body = self.items[id.0 as usize].body;
         // Rotating about z keeps the local z extent, so the local AABB gives the rest height.
         let z = self.physics.bodies[body]
@@ -283,7 +289,7 @@ impl SimWorld {
             })
             .fold(0.0f32, f32::max);
         let pose = Pose::from_parts(
-            Vector::new(x, y, z + 0.0005),
+            Vector::new(x, y, z + bottom + 0.0005),
             Rotation::from_rotation_z(yaw),
         );
         let b = &mut self.physics.bodies[body];
