@@ -32,7 +32,7 @@ const MIN_CELLS: usize = 20;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Layers {
     /// Fingertip height that passes over the lower layer and meets the upper one: the lower
-    /// layer's top (its cells' 90th percentile) plus [`CLEARANCE`].
+    /// layer's top (its cells' 90th percentile) plus `CLEARANCE` (5 mm).
     pub over_lower: f64,
     /// The centre of the upper layer's cells on the table plane.
     pub upper: Point2<f64>,

@@ -235,7 +235,9 @@ impl PushPlanner {
     /// paper's policy takes the contact nearest in direction to that push, so that the next
     /// push carries the parts further apart instead of pushing them back together; after one
     /// that moved it as one body, the best contact across that push. Either push after
-    /// evidence goes `FOLLOW_UP_STEP` further.
+    /// evidence goes `FOLLOW_UP_STEP` further. Before either, a unit in two height layers
+    /// (an item on or in another) is pushed over the lower one, when that push has room
+    /// (see `over_lower_layer`); retries are not.
     /// `along`, `across`, `angle`, `outward` and `joint` name lines (see [`aim::lines`]);
     /// when none of them has room for the fingertips and stays in the workspace, the
     /// contact nearest in direction to the first line is taken instead. Every push keeps
@@ -393,16 +395,16 @@ impl PushPlanner {
 
     /// The push of a unit in two [`layers`] that meets only the upper one: the fingertips
     /// pass over the lower layer, through the upper one's centre, from the lower one's side
-    /// where there is room (from any side otherwise), the best by clearance. `None` when the
-    /// unit is one layer, when `height` (the plain push's) already clears the lower one, or
-    /// when no such push has room for the fingertips.
+    /// where there is room (from any side otherwise), the best by clearance. `samples` are
+    /// the contacts and `push_at` makes the push from one at a height. `None` when the unit
+    /// is one layer, when `height` (the plain push's) already clears the lower one, or when
+    /// no such push has room for the fingertips.
     ///
     /// Pushed at the plain height, the lower item carries the upper one: on the design
     /// heaps 5 of the 6 pairs examined that moved as one body push after push and were
     /// grasped as one item lay one on or in the other (a dowel on a block, a card on the
     /// tray, a ball in it). With this push adaptive's grasps of several items fell from 11
     /// to 8 and its pushes per counted item from 6.4 to 5.8 (144 episodes).
-    /// `samples` are the contacts, `push_at` makes the push from one at a height.
     fn over_lower_layer(
         &self,
         target: &Footprint,
@@ -980,15 +982,12 @@ mod tests {
         // A 6 x 4 cm block 3 cm tall, a 1.2 cm dowel lying on it along its left side (the
         // pair is one unit). At the plain 2 cm the fingertips would push the block, which
         // carries the dowel.
-        let mut points = super::super::layers::slab((0.0, 0.0), (0.06, 0.04), 0.03);
+        use crate::planning::layers::slab;
+        let mut points = slab((0.0, 0.0), (0.06, 0.04), 0.03);
         points.retain(|p| p.x > -0.015);
-        points.extend(super::super::layers::slab(
-            (-0.022, 0.0),
-            (0.015, 0.045),
-            0.042,
-        ));
+        points.extend(slab((-0.022, 0.0), (0.015, 0.045), 0.042));
         let mut target = Footprint::rectangle(Point2::new(-0.00075, 0.0), 0.0615, 0.045);
-        target.points = points.clone();
+        target.points = points;
         let heights = Heights {
             bottom: 0.0,
             top: 0.042,
