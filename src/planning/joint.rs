@@ -141,8 +141,8 @@ fn weakest_across(map: &HeightMap, along: Vector2<f64>, height: f64) -> Option<J
 
 /// The unit's occupied cells and their convex hull.
 struct HeightMap {
-    /// (centre x, centre y, top height), in cell order (x index, then y index).
-    cells: Vec<(f64, f64, f64)>,
+    /// The occupied cells, in cell order (x index, then y index).
+    cells: Vec<Cell>,
     /// Occupied cells.
     occupied: Grid,
     /// Convex hull of the cell centres.
@@ -173,46 +173,62 @@ impl Grid {
     }
 }
 
+/// An occupied cell of a height map: (centre x, centre y, top height), metres.
+pub(super) type Cell = (f64, f64, f64);
+
+/// The occupied cells of a unit with these points, each as (centre x, centre y, top height),
+/// in cell order (x index, then y index): the height map that the weakest joint and the
+/// [`layers`](super::layers) read. `None` as for [`HeightMap::new`].
+pub(super) fn cell_tops(points: &[Point3<f64>]) -> Option<Vec<Cell>> {
+    grid(points).map(|(_, cells)| cells)
+}
+
+/// The dense grid of a unit's points and its occupied cells (see [`cell_tops`]).
+fn grid(points: &[Point3<f64>]) -> Option<(Grid, Vec<Cell>)> {
+    let cells: Vec<((i64, i64), f64)> = points
+        .iter()
+        .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
+        .map(|p| (cell_of(p.x, p.y), p.z))
+        .collect();
+    let (lo, hi) = cells.iter().fold(
+        ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN)),
+        |(lo, hi), &((i, j), _)| ((lo.0.min(i), lo.1.min(j)), (hi.0.max(i), hi.1.max(j))),
+    );
+    let span = |a: i64, b: i64| usize::try_from(b.checked_sub(a)?.checked_add(1)?).ok();
+    let size = if cells.is_empty() {
+        (0, 0)
+    } else {
+        (span(lo.0, hi.0)?, span(lo.1, hi.1)?)
+    };
+    if size.0.checked_mul(size.1)? > MAX_GRID {
+        return None;
+    }
+    let mut occupied = Grid {
+        origin: lo,
+        size,
+        top: vec![None; size.0 * size.1],
+    };
+    for (cell, z) in cells {
+        let k = occupied.index(cell)?;
+        let top = occupied.top[k].get_or_insert(z);
+        *top = top.max(z);
+    }
+    let cells: Vec<_> = (0..occupied.top.len())
+        .filter_map(|k| {
+            let z = occupied.top[k]?;
+            let i = lo.0 + (k / size.1) as i64;
+            let j = lo.1 + (k % size.1) as i64;
+            Some(((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL, z))
+        })
+        .collect();
+    Some((occupied, cells))
+}
+
 impl HeightMap {
     /// `None` when the points span more than [`MAX_GRID`] cells (no unit does: segmentation
     /// bounds a unit at 60 cm, 120 x 120 cells).
     fn new(points: &[Point3<f64>]) -> Option<HeightMap> {
-        let cells: Vec<((i64, i64), f64)> = points
-            .iter()
-            .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
-            .map(|p| (cell_of(p.x, p.y), p.z))
-            .collect();
-        let (lo, hi) = cells.iter().fold(
-            ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN)),
-            |(lo, hi), &((i, j), _)| ((lo.0.min(i), lo.1.min(j)), (hi.0.max(i), hi.1.max(j))),
-        );
-        let span = |a: i64, b: i64| usize::try_from(b.checked_sub(a)?.checked_add(1)?).ok();
-        let size = if cells.is_empty() {
-            (0, 0)
-        } else {
-            (span(lo.0, hi.0)?, span(lo.1, hi.1)?)
-        };
-        if size.0.checked_mul(size.1)? > MAX_GRID {
-            return None;
-        }
-        let mut occupied = Grid {
-            origin: lo,
-            size,
-            top: vec![None; size.0 * size.1],
-        };
-        for (cell, z) in cells {
-            let k = occupied.index(cell)?;
-            let top = occupied.top[k].get_or_insert(z);
-            *top = top.max(z);
-        }
-        let cells: Vec<_> = (0..occupied.top.len())
-            .filter_map(|k| {
-                let z = occupied.top[k]?;
-                let i = lo.0 + (k / size.1) as i64;
-                let j = lo.1 + (k % size.1) as i64;
-                Some(((i as f64 + 0.5) * CELL, (j as f64 + 0.5) * CELL, z))
-            })
-            .collect();
+        let (occupied, cells) = grid(points)?;
         let hull = convex_hull(cells.iter().map(|c| Point2::new(c.0, c.1)).collect());
         Some(HeightMap {
             cells,

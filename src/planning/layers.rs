@@ -3,17 +3,15 @@
 //! carries the upper one, so that the pair moves as one rigid body push after push and is
 //! grasped as one item. Fingertips just above the lower layer meet only the upper item.
 //!
-//! The unit's points are binned into a height map of [`CELL`] squares, each cell the height
-//! of its highest point. The cells' heights are split in two by Otsu's threshold (the split
+//! The unit's points are binned into the weakest joint's height map of 5 mm cells
+//! ([`cell_tops`]), each cell the height of its highest point. The cells' heights are split in two by Otsu's threshold (the split
 //! with the largest between-class variance). The unit has two layers when the upper class
 //! holds a part of the footprint, not most of it nor a speck ([`UPPER_SHARE`]), and stands
 //! clearly above the lower one ([`MIN_GAP`]).
 
-use std::collections::BTreeMap;
-
 use nalgebra::{Point2, Point3};
 
-use super::joint::CELL;
+use super::joint::cell_tops;
 
 /// The share of the unit's cells the upper layer holds, inclusive.
 pub const UPPER_SHARE: (f64, f64) = (0.1, 0.7);
@@ -43,17 +41,12 @@ pub struct Layers {
 /// The two layers of a unit with these points (table frame, z up from the table), `None`
 /// when its heights do not split so (one item, or items side by side at about one height).
 pub fn layers(points: &[Point3<f64>]) -> Option<Layers> {
-    // Cells in key order, so that sums run the same way every time.
-    let mut tops: BTreeMap<(i64, i64), f64> = BTreeMap::new();
-    for p in points {
-        let key = ((p.x / CELL).floor() as i64, (p.y / CELL).floor() as i64);
-        let top = tops.entry(key).or_insert(f64::NEG_INFINITY);
-        *top = top.max(p.z);
-    }
-    if tops.len() < MIN_CELLS {
+    // Cells in cell order, so that sums run the same way every time.
+    let cells = cell_tops(points)?;
+    if cells.len() < MIN_CELLS {
         return None;
     }
-    let mut heights: Vec<f64> = tops.values().copied().collect();
+    let mut heights: Vec<f64> = cells.iter().map(|c| c.2).collect();
     heights.sort_by(f64::total_cmp);
     let split = otsu(&heights);
     let (low, high) = heights.split_at(split);
@@ -69,15 +62,12 @@ pub fn layers(points: &[Point3<f64>]) -> Option<Layers> {
     }
     let threshold = high[0];
     let centre = |upper: bool| {
-        let cells: Vec<_> = tops
+        let side: Vec<_> = cells
             .iter()
-            .filter(|(_, z)| (**z >= threshold) == upper)
-            .map(|(k, _)| k)
+            .filter(|c| (c.2 >= threshold) == upper)
             .collect();
-        let n = cells.len().max(1) as f64;
-        let (x, y) = cells.iter().fold((0.0, 0.0), |(x, y), k| {
-            (x + (k.0 as f64 + 0.5) * CELL, y + (k.1 as f64 + 0.5) * CELL)
-        });
+        let n = side.len().max(1) as f64;
+        let (x, y) = side.iter().fold((0.0, 0.0), |(x, y), c| (x + c.0, y + c.1));
         Point2::new(x / n, y / n)
     };
     Some(Layers {
